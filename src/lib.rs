@@ -31,7 +31,7 @@ pub mod ffi;
 
 pub use error::{Error, Result, Status};
 pub use mesh::{Mesh, ValidateOptions};
-pub use options::{Curvature, Method, Options};
+pub use options::{Curvature, Energy, Method, Options};
 pub use pipeline::{Output, spherize, spherize_mesh};
 pub use progress::{Progress, Stage};
 pub use report::{Path, Report};

@@ -23,6 +23,40 @@ pub enum Curvature {
     K,
 }
 
+/// What the optimizer of the sphere embedding ([`crate::optimize`]) minimizes.
+/// Each is a preset of the weight between area and angle distortion
+/// ([`Energy::area_weight`]); [`Options::area_weight`] overrides it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Energy {
+    /// Area and angles together (area weight 0.5). Default.
+    Balanced,
+    /// Angles only (area weight 0): a conformal map, as far as bijectivity allows.
+    Conformal,
+    /// Area-preserving (area weight 0.97): the angle term that is left keeps
+    /// triangles healthy (pure area would let slivers cost nothing).
+    Authalic,
+}
+
+impl Energy {
+    /// The weight of the area term of this energy, in [0, 1].
+    pub fn area_weight(self) -> f64 {
+        match self {
+            Energy::Balanced => 0.5,
+            Energy::Conformal => 0.0,
+            Energy::Authalic => 0.97,
+        }
+    }
+
+    /// Lower-case name, as the command line and the bindings spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Energy::Balanced => "balanced",
+            Energy::Conformal => "conformal",
+            Energy::Authalic => "authalic",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     /// Method to run. Default: `Method::Curvature`.
@@ -41,8 +75,16 @@ pub struct Options {
     /// Steps 3-4: rounds of flattening tried before the fallback collapses
     /// the vertices of the faces that still fail visibility. Default 20.
     pub max_rounds: u32,
-    /// Step 5 and after: Gauss-Seidel sweeps of the validity-guarded
-    /// shape-preserving relaxation run on the full sphere mesh. Default 10.
+    /// Step 5 and after: what the optimizer minimizes. Default `Energy::Balanced`.
+    pub energy: Energy,
+    /// Overrides the energy's weight of area against angles: `None` takes
+    /// `energy.area_weight()`; `Some(w)` with `w` in [0, 1] (0: angles only,
+    /// 1: area only, still with a small angle term that keeps triangles healthy).
+    pub area_weight: Option<f64>,
+    /// After step 5: iterations of the optimizer's final phase on the full
+    /// mesh (each a global, preconditioned step over all vertices, then a
+    /// local sweep). Default 10; 0: no final phase (the levels of step 5 are
+    /// still optimized).
     pub relax_sweeps: u32,
     /// Alexa baseline: maximum iterations. Default 10000.
     pub alexa_iterations: u32,
@@ -60,6 +102,8 @@ impl Default for Options {
             dist: 1e-4,
             curvature: Curvature::Ks,
             max_rounds: 20,
+            energy: Energy::Balanced,
+            area_weight: None,
             relax_sweeps: 10,
             alexa_iterations: 10000,
             ignore_unreferenced: false,
@@ -68,6 +112,11 @@ impl Default for Options {
 }
 
 impl Options {
+    /// The weight of area against angles that the optimizer uses.
+    pub fn effective_area_weight(&self) -> f64 {
+        self.area_weight.unwrap_or(self.energy.area_weight())
+    }
+
     /// Checks every field and names the first one out of range.
     pub fn validate(&self) -> Result<()> {
         if !(self.err.is_finite() && self.err >= 0.0 && self.err <= 1.0) {
@@ -83,6 +132,14 @@ impl Options {
             return err(
                 Status::InvalidOption,
                 format!("dist is {} but must be finite and >= 0", self.dist),
+            );
+        }
+        if let Some(w) = self.area_weight
+            && !(w.is_finite() && (0.0..=1.0).contains(&w))
+        {
+            return err(
+                Status::InvalidOption,
+                format!("area_weight is {w} but must be in [0, 1] (0: angles only, 1: area only)"),
             );
         }
         if self.max_rounds == 0 {

@@ -114,11 +114,7 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
     progress.report(Stage::Certify, 0.0)?;
     certify(&sphere, &tris)?;
     let d = metrics::measure(mesh.positions(), &sphere, mesh.triangles());
-    report.angle_distortion_sum = d.angle_sum;
-    report.angle_distortion_mean = d.angle_mean;
-    report.area_distortion = d.area;
-    report.flipped_faces = d.flipped;
-    report.degenerate_faces = d.degenerate;
+    report.set_distortion(&d);
     report.time_certify = t.elapsed().as_secs_f64();
     progress.report(Stage::Certify, 1.0)?;
     report.time_total = start.elapsed().as_secs_f64();

@@ -1,5 +1,7 @@
 //! What a run measured. Mirrored field for field by the C `spherize_report`.
 
+use crate::metrics::Distortion;
+
 /// Which path step 4 took.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -57,4 +59,15 @@ pub struct Report {
     pub time_relax: f64,
     pub time_certify: f64,
     pub time_total: f64,
+}
+
+impl Report {
+    /// Copies the distortion figures of the final map into the report.
+    pub fn set_distortion(&mut self, d: &Distortion) {
+        self.angle_distortion_sum = d.angle_sum;
+        self.angle_distortion_mean = d.angle_mean;
+        self.area_distortion = d.area;
+        self.flipped_faces = d.flipped;
+        self.degenerate_faces = d.degenerate;
+    }
 }
