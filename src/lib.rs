@@ -21,7 +21,7 @@ pub mod flatten;
 pub mod metrics;
 pub mod normalize;
 pub mod reinsert;
-pub mod relax;
+pub mod optimize;
 pub mod simplify;
 pub mod visibility;
 

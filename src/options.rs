@@ -28,7 +28,7 @@ pub enum Curvature {
 /// ([`Energy::area_weight`]); [`Options::area_weight`] overrides it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Energy {
-    /// Area and angles together (area weight 0.5). Default.
+    /// Area and angles together (area weight 0.75). Default.
     Balanced,
     /// Angles only (area weight 0): a conformal map, as far as bijectivity allows.
     Conformal,
@@ -41,7 +41,7 @@ impl Energy {
     /// The weight of the area term of this energy, in [0, 1].
     pub fn area_weight(self) -> f64 {
         match self {
-            Energy::Balanced => 0.5,
+            Energy::Balanced => 0.75,
             Energy::Conformal => 0.0,
             Energy::Authalic => 0.97,
         }
@@ -83,8 +83,9 @@ pub struct Options {
     pub area_weight: Option<f64>,
     /// After step 5: iterations of the optimizer's final phase on the full
     /// mesh (each a global, preconditioned step over all vertices, then a
-    /// local sweep). Default 10; 0: no final phase (the levels of step 5 are
-    /// still optimized).
+    /// local sweep, until the energy gains less than 1e-4 of itself), then
+    /// local sweeps around crushed faces. Default 4; 0: no final phase (the
+    /// levels of step 5 are still optimized).
     pub relax_sweeps: u32,
     /// Alexa baseline: maximum iterations. Default 10000.
     pub alexa_iterations: u32,
@@ -104,7 +105,7 @@ impl Default for Options {
             max_rounds: 20,
             energy: Energy::Balanced,
             area_weight: None,
-            relax_sweeps: 10,
+            relax_sweeps: 4,
             alexa_iterations: 10000,
             ignore_unreferenced: false,
         }

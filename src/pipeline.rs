@@ -8,7 +8,7 @@
 //! | 3. curvature-driven flattening, `It` iterations, PCA again | [`crate::flatten`], [`crate::normalize`] |
 //! | 4. visibility check, projection (eq. 4), fallback | [`crate::visibility`] |
 //! | 5. reinsertion by vertex splits | [`crate::reinsert`] |
-//! | beyond the paper: guarded relaxation | [`crate::relax`] |
+//! | beyond the paper: optimization of the embedding, at each level of step 5 and on the full mesh | [`crate::optimize`] |
 //! | certificate of the result | [`crate::certify`] |
 //! | distortion of the result | [`crate::metrics`] |
 //!
@@ -29,7 +29,7 @@ use crate::options::{Method, Options};
 use crate::progress::{Progress, Stage};
 use crate::progressive::ProgressiveMesh;
 use crate::reinsert::reinsert;
-use crate::relax::relax;
+use crate::optimize::{OptimizeOptions, optimize};
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
 use crate::visibility::{covering_degree, fallback, invisible_faces, kernel_point, project};
@@ -156,7 +156,7 @@ pub fn simplify_mesh(
     Ok((s, pose, diag))
 }
 
-/// Steps 2 to 5 and the relaxation.
+/// Steps 2 to 5 and the optimizer's final phase.
 fn curvature_method(
     mesh: &Mesh,
     normalized: &[DVec3],
@@ -260,21 +260,32 @@ fn curvature_method(
     // Step 5.
     let t = Instant::now();
     progress.report(Stage::Reinsert, 0.0)?;
-    let stats = reinsert(&mut pm, &mut positions, normalized, progress)?;
+    let stats = reinsert(
+        &mut pm,
+        &mut positions,
+        normalized,
+        opts.effective_area_weight(),
+        progress,
+    )?;
     report.splits = stats.splits;
     report.time_reinsert = t.elapsed().as_secs_f64();
     debug_assert_eq!(pm.collapses().len(), 0);
 
-    // Beyond the paper: guarded relaxation toward the input's shape.
+    // Beyond the paper: the optimizer's final phase on the full mesh.
     let t = Instant::now();
     progress.report(Stage::Relax, 0.0)?;
-    report.relax_moves = relax(
+    let ostats = optimize(
         &mut positions,
         normalized,
         tris,
-        opts.relax_sweeps,
+        &OptimizeOptions {
+            area_weight: opts.effective_area_weight(),
+            iterations: opts.relax_sweeps,
+            ..OptimizeOptions::default()
+        },
         progress,
     )?;
+    report.relax_moves = ostats.moves;
     report.time_relax = t.elapsed().as_secs_f64();
     Ok(positions)
 }

@@ -77,7 +77,8 @@ use crate::error::{Result, Status, err};
 use crate::predicates::orient_origin;
 use crate::progress::{Progress, Stage};
 use crate::progressive::{Collapse, ProgressiveMesh};
-use crate::relax::{Move, area_target, fan_ok, half_tan, line_search, positive, unit};
+use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
+use crate::optimize::{self, FaceRef, Weights, energy::reference_cots};
 
 /// Options of [`reinsert_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,10 +102,15 @@ pub struct ReinsertOptions {
     /// `local_rounds` is 0: without it, repeated splits of one vertex crowd
     /// its descendants into a cluster that shrinks geometrically).
     pub move_kept: bool,
-    /// Guarded sweeps over every alive vertex each time the number of alive
-    /// vertices has grown by `level_ratio` (0: none).
+    /// Sweeps of the optimizer ([`crate::optimize::sweep`]: a Newton step
+    /// of the energy per vertex) over every alive vertex each time the
+    /// number of alive vertices has grown by `level_ratio` (0: none).
     pub level_sweeps: u32,
     pub level_ratio: f64,
+    /// The optimizer's weight of area against angles ([`crate::optimize::energy`]).
+    pub area_weight: f64,
+    /// Reference angles below this (degrees) are regularized at the levels.
+    pub level_min_angle_deg: f64,
     /// Möbius centring before each level sweep ([`mobius_center`]).
     pub mobius: bool,
     /// Whether the targets see each vertex at the centroid of its cluster.
@@ -133,11 +139,13 @@ impl Default for ReinsertOptions {
             move_kept: true,
             level_sweeps: 1,
             level_ratio: 1.5,
+            area_weight: 0.75,
+            level_min_angle_deg: 3.0,
             mobius: true,
             centroids: true,
             reembed: true,
             needle_fraction: 0.002,
-            max_reembeds: 12,
+            max_reembeds: 0,
             reembed_budget: 0.5,
         }
     }
@@ -181,6 +189,8 @@ pub struct ReinsertStats {
     pub centrings: u64,
     /// Accepted optimization moves.
     pub moves: u64,
+    /// Levels at which the optimizer ran.
+    pub levels: u64,
     /// Smallest `eps` (a distance on the unit sphere) that the construction needed.
     pub min_eps: f64,
 }
@@ -193,9 +203,14 @@ pub fn reinsert(
     pm: &mut ProgressiveMesh,
     sphere: &mut [DVec3],
     reference: &[DVec3],
+    area_weight: f64,
     progress: &mut Progress,
 ) -> Result<ReinsertStats> {
-    reinsert_with(pm, sphere, reference, &ReinsertOptions::default(), progress)
+    let opts = ReinsertOptions {
+        area_weight,
+        ..ReinsertOptions::default()
+    };
+    reinsert_with(pm, sphere, reference, &opts, progress)
 }
 
 const NO_SKIP: [u32; 2] = [u32::MAX; 2];
@@ -215,6 +230,8 @@ struct Work {
     /// The alive vertices, in the order they became alive, and each one's index there.
     alive: Vec<u32>,
     slot: Vec<u32>,
+    /// The optimizer's references of the alive faces (indexed by face).
+    refs: Vec<FaceRef>,
 }
 
 /// [`reinsert`] with every option.
@@ -283,6 +300,8 @@ pub fn reinsert_with(
         f64::INFINITY
     };
     let mut next_level = work.alive.len() as f64 * ratio;
+    let weights = Weights::from_area_weight(opts.area_weight);
+    let min_angle = opts.level_min_angle_deg.to_radians().clamp(1e-6, 1.0);
     progress.report(Stage::Reinsert, 0.0)?;
     while let Some(c) = pm.split() {
         let (r, k) = (c.removed, c.kept);
@@ -360,12 +379,9 @@ pub fn reinsert_with(
                 stats.centrings += mobius_center(pm, sphere, &mut work) as u64;
             }
             renew(pm, sphere, shape, opts, &work, &mut stats);
-            for _ in 0..opts.level_sweeps {
-                for i in 0..work.alive.len() {
-                    let v = work.alive[i];
-                    mv!(v);
-                }
-            }
+            stats.levels += 1;
+            level_refs(pm, shape, &work.alive, &work.cluster, min_angle, &mut work.refs);
+            stats.moves += optimize_level(pm, sphere, &work.refs, weights, opts.level_sweeps);
             next_level = work.alive.len() as f64 * ratio;
         }
     }
@@ -379,6 +395,100 @@ pub fn reinsert_with(
     }
     progress.report(Stage::Reinsert, 1.0)?;
     Ok(stats)
+}
+
+/// Runs the optimizer on the current level of `pm`: `sweeps` iterations
+/// (each a global step and a local sweep), more on small levels (up to
+/// 30, for at most COARSE_WORK vertex visits), where they are cheap and
+/// where the area they spread matters most.
+fn optimize_level(
+    pm: &ProgressiveMesh,
+    sphere: &mut [DVec3],
+    refs: &[FaceRef],
+    weights: Weights,
+    sweeps: u32,
+) -> u64 {
+    let sub = pm.extract();
+    let local_refs: Vec<FaceRef> = sub.faces.iter().map(|&f| refs[f as usize]).collect();
+    let mut local: Vec<DVec3> = sub.vertices.iter().map(|&v| sphere[v as usize]).collect();
+    let extra = (COARSE_WORK / sub.vertices.len().max(1)) as u32;
+    let iterations = sweeps.max(extra.min(20));
+    let Ok(st) = optimize::optimize_embedding(
+        &mut local,
+        &sub.tris,
+        &local_refs,
+        weights,
+        iterations,
+        &mut Progress::none(),
+        None,
+    ) else {
+        return 0;
+    };
+    for (i, &v) in sub.vertices.iter().enumerate() {
+        sphere[v as usize] = local[i];
+    }
+    st.moves
+}
+
+/// Vertex visits a level may use beyond its regular sweeps.
+const COARSE_WORK: usize = 10_000;
+
+/// The optimizer's reference of every alive face of the level: the shape
+/// of the triangle of its corners' `shape` positions (cluster centroids),
+/// regularized below `min_angle`, and its share of the input area (the
+/// area its corners' clusters stand for, [`face_target`]; at least a
+/// thousandth of the mean).
+fn level_refs(
+    pm: &ProgressiveMesh,
+    shape: &[DVec3],
+    alive: &[u32],
+    cluster: &[f64],
+    min_angle: f64,
+    refs: &mut Vec<FaceRef>,
+) {
+    refs.resize(pm.face_count(), FaceRef::default());
+    let (mut total, mut count) = (0.0, 0usize);
+    for &v in alive {
+        for &f in pm.faces_of(v) {
+            let t = pm.tri(f);
+            if t[0].min(t[1]).min(t[2]) == v {
+                let a = face_target(pm, cluster, t);
+                refs[f as usize] = FaceRef {
+                    cot: reference_cots(
+                        shape[t[0] as usize],
+                        shape[t[1] as usize],
+                        shape[t[2] as usize],
+                        min_angle,
+                    ),
+                    share: a,
+                };
+                total += a;
+                count += 1;
+            }
+        }
+    }
+    let floor = 1e-3 * total / count.max(1) as f64;
+    let mut sum = 0.0;
+    for &v in alive {
+        for &f in pm.faces_of(v) {
+            let t = pm.tri(f);
+            if t[0].min(t[1]).min(t[2]) == v {
+                let r = &mut refs[f as usize];
+                r.share = r.share.max(floor);
+                sum += r.share;
+            }
+        }
+    }
+    if sum > 0.0 {
+        for &v in alive {
+            for &f in pm.faces_of(v) {
+                let t = pm.tri(f);
+                if t[0].min(t[1]).min(t[2]) == v {
+                    refs[f as usize].share /= sum;
+                }
+            }
+        }
+    }
 }
 
 fn star_valid(pm: &ProgressiveMesh, sphere: &[DVec3], v: u32) -> bool {
@@ -1013,6 +1123,68 @@ fn rescue(
     }
 }
 
+/// tan(alpha / 2) for the angle alpha between `a` and `b`, bounded for
+/// nearly opposite vectors (and 0 for a zero vector).
+#[inline]
+fn half_tan(a: DVec3, b: DVec3) -> f64 {
+    let (la, lb) = (a.length(), b.length());
+    let s = a.cross(b).length();
+    let c = la * lb + a.dot(b);
+    let t = s / c.max(1e-6 * la * lb);
+    if t.is_finite() { t } else { 0.0 }
+}
+
+/// The area-equalizing target of a vertex at `p` with fan faces
+/// `(p, a, b)` whose 3D areas are `mu`: in the gnomonic tangent plane at
+/// `p` the fan areas are affine in the vertex position, so the position
+/// whose areas are proportional to `mu` (in least squares) solves a 2x2
+/// system. `None` when a neighbour is not in the open hemisphere of `p` or
+/// the system is singular.
+fn area_target(
+    p: DVec3,
+    faces: impl Iterator<Item = (DVec3, DVec3, f64)>,
+) -> Option<DVec3> {
+    let (e1, e2) = p.any_orthonormal_pair();
+    // In one pass: with c_k twice the fan area of face k at the current
+    // position and g_k its gradient, the wanted change is
+    // c_sum mu_k / mu_sum - c_k; the normal equations need sum g g^T,
+    // sum g mu and sum g c.
+    let (mut c_sum, mut mu_sum) = (0.0, 0.0);
+    let (mut m00, mut m01, mut m11) = (0.0, 0.0, 0.0);
+    let (mut gm0, mut gm1, mut gc0, mut gc1) = (0.0, 0.0, 0.0, 0.0);
+    for (a, b, mu) in faces {
+        let (da, db) = (a.dot(p), b.dot(p));
+        if !(da > 1e-3 && db > 1e-3) {
+            return None;
+        }
+        let (ga, gb) = (a / da, b / db);
+        let (ax, ay, bx, by) = (ga.dot(e1), ga.dot(e2), gb.dot(e1), gb.dot(e2));
+        let c = ax * by - ay * bx;
+        let (g0, g1) = (ay - by, bx - ax);
+        c_sum += c;
+        mu_sum += mu;
+        m00 += g0 * g0;
+        m01 += g0 * g1;
+        m11 += g1 * g1;
+        gm0 += g0 * mu;
+        gm1 += g1 * mu;
+        gc0 += g0 * c;
+        gc1 += g1 * c;
+    }
+    if !(mu_sum > 0.0 && c_sum > 0.0) {
+        return None;
+    }
+    let s = c_sum / mu_sum;
+    let (r0, r1) = (s * gm0 - gc0, s * gm1 - gc1);
+    let det = m00 * m11 - m01 * m01;
+    if !(det.abs() > 1e-300) {
+        return None;
+    }
+    let x = (m11 * r0 - m01 * r1) / det;
+    let y = (m00 * r1 - m01 * r0) / det;
+    unit(p + x * e1 + y * e2)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1131,7 +1303,7 @@ mod tests {
             for &v in &sub.vertices {
                 sphere[v as usize] = pos[v as usize];
             }
-            let stats = reinsert(&mut pm, &mut sphere, &reference, &mut Progress::none())
+            let stats = reinsert(&mut pm, &mut sphere, &reference, 0.5, &mut Progress::none())
                 .unwrap_or_else(|e| panic!("{}: {e}", s.name));
             assert_eq!(stats.splits as usize, s.positions.len() - 4);
             certify(&sphere, &tris).unwrap_or_else(|e| panic!("{}: {e}", s.name));
@@ -1226,7 +1398,7 @@ mod tests {
             .find(|&v| pm.is_vertex_alive(v))
             .unwrap();
         sphere[v as usize] = -sphere[v as usize];
-        let e = reinsert(&mut pm, &mut sphere, &reference, &mut Progress::none()).unwrap_err();
+        let e = reinsert(&mut pm, &mut sphere, &reference, 0.5, &mut Progress::none()).unwrap_err();
         assert_eq!(e.status, Status::CertificationFailed);
     }
 

@@ -1,5 +1,5 @@
-//! Benchmark and distortion study of step 5 (reinsertion) and the guarded
-//! relaxation, independent of step 2: the hierarchy is built here by greedy
+//! Benchmark and distortion study of step 5 (reinsertion) and the
+//! optimizer's final phase ("relax" below), independent of step 2: the hierarchy is built here by greedy
 //! shortest-edge collapses (link condition only) down to ~2% of the
 //! vertices (meshes above 3000 vertices), then the visibility fallback of
 //! step 4 until the level projects.
@@ -7,11 +7,11 @@
 //!     cargo run --release -p spherize-cli --example bench_reinsert -- --meshes ../shared/meshes/valid
 //!     cargo run --release -p spherize-cli --example bench_reinsert -- --big      # nefertiti x16 (~800k vertices) only
 //!     cargo run --release -p spherize-cli --example bench_reinsert -- --only nefertiti --no-place
-//!     cargo run --release -p spherize-cli --example bench_reinsert -- --set relax_lambda=0.3,level_sweeps=2
+//!     cargo run --release -p spherize-cli --example bench_reinsert -- --set area_weight=0.9,level_sweeps=2
 //!     cargo run --release -p spherize-cli --example bench_reinsert -- --greedy-to 4   # greedy all the way down
 //!
 //! Variants: `place` (placement only: the eps construction), `local` (the
-//! default reinsertion), each without and with the default relaxation.
+//! default reinsertion), each without and with the optimizer's default final phase.
 //! Distortion: eq. 5 (D_A, printed as the sum and the mean per angle) and
 //! eq. 6 (D_S) of the paper, on the planar triangles of both meshes; plus the
 //! smallest sphere angle and the count of angles below 1 degree ("made
@@ -26,7 +26,7 @@ use spherize::normalize::pca_normalize;
 use spherize::progress::Progress;
 use spherize::progressive::ProgressiveMesh;
 use spherize::reinsert::{ReinsertOptions, reinsert_with, shortest_edge_collapses};
-use spherize::relax::{Mover, RelaxOptions, relax_with};
+use spherize::optimize::{OptimizeOptions, optimize};
 use spherize::visibility::fallback;
 use spherize::{Mesh, ValidateOptions, shapes};
 use spherize_cli::io::{ReadOptions, read_mesh};
@@ -95,7 +95,7 @@ struct Case {
 
 fn run_case(
     case: &Case,
-    variants: &[(&str, ReinsertOptions, Option<RelaxOptions>)],
+    variants: &[(&str, ReinsertOptions, Option<OptimizeOptions>)],
     greedy_to: Option<usize>,
 ) {
     let t = Instant::now();
@@ -162,9 +162,9 @@ fn run_case(
         let t = Instant::now();
         let mut moves = 0;
         if let Some(ro) = relax {
-            moves = relax_with(&mut sphere, &reference, &tris, ro, &mut Progress::none())
-                .expect("relax")
-                .accepted;
+            moves = optimize(&mut sphere, &reference, &tris, ro, &mut Progress::none())
+                .expect("optimize")
+                .moves;
         }
         let t_rel = t.elapsed().as_secs_f64();
         let t = Instant::now();
@@ -212,7 +212,7 @@ fn main() {
 
     let place = ReinsertOptions::placement_only();
     let mut local = ReinsertOptions::default();
-    let mut relax_opts = RelaxOptions::default();
+    let mut relax_opts = OptimizeOptions::default();
     // --set key=value,... overrides options of the "local" and "relax" variants.
     if let Some(sets) = args
         .iter()
@@ -237,26 +237,18 @@ fn main() {
                 "reembed" => local.reembed = f != 0.0,
                 "needle_fraction" => local.needle_fraction = f,
                 "max_reembeds" => local.max_reembeds = f as u32,
-                "relax_mover" => {
-                    relax_opts.mover = if f == 0.0 {
-                        Mover::MeanValue
-                    } else {
-                        Mover::Energy
-                    }
+                "area_weight" => {
+                    local.area_weight = f;
+                    relax_opts.area_weight = f;
                 }
-                "relax_lambda" => relax_opts.lambda.area = f,
-                "relax_mu" => relax_opts.lambda.compress = f,
-                "relax_blend" => relax_opts.area_blend = f,
-                "relax_halvings" => relax_opts.halvings = f as u32,
-                "relax_iterations" => relax_opts.iterations = f as u32,
+                "relax_iterations" | "sweeps" => relax_opts.iterations = f as u32,
                 "relax_min_angle" => relax_opts.min_angle_deg = f,
-                "relax_min_area" => relax_opts.min_area = f,
-                "sweeps" => relax_opts.sweeps = f as u32,
+                "relax_min_share" => relax_opts.min_share = f,
                 _ => panic!("unknown option {k}"),
             }
         }
     }
-    let variants: Vec<(&str, ReinsertOptions, Option<RelaxOptions>)> = vec![
+    let variants: Vec<(&str, ReinsertOptions, Option<OptimizeOptions>)> = vec![
         ("place", place, None),
         ("place+relax", place, Some(relax_opts)),
         ("local", local, None),

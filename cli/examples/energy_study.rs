@@ -1,0 +1,75 @@
+//! Study of the optimizer's energies: maps every mesh (default: every mesh
+//! of ../shared/meshes/valid) with each area weight and prints the
+//! distortion figures and the time of the stages that the optimizer runs in.
+//!
+//!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N]
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use spherize::{Options, Progress, metrics, spherize};
+use spherize_cli::io::{ReadOptions, read_mesh};
+
+fn main() {
+    let mut meshes = Vec::new();
+    let mut weights = Vec::new();
+    let mut iterations = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--weight" => weights.push(args.next().and_then(|s| s.parse().ok()).expect("--weight W")),
+            "--iterations" => iterations = Some(args.next().and_then(|s| s.parse().ok()).expect("--iterations N")),
+            _ => meshes.push(PathBuf::from(a)),
+        }
+    }
+    if weights.is_empty() {
+        weights.push(0.5);
+    }
+    if meshes.is_empty() {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let dir = std::env::var_os("SPHERIZE_SHARED")
+            .map(PathBuf::from)
+            .unwrap_or(root.join("shared"))
+            .join("meshes/valid");
+        let mut all: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .expect("../shared/meshes/valid")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        all.sort();
+        meshes = all;
+    }
+    println!("| mesh | weight | V | total s | reinsert | final | log-area std | D_A mean | D_S | levels | moves |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for path in &meshes {
+        let m = read_mesh(path, &ReadOptions::default()).expect("readable mesh");
+        for &w in &weights {
+            let mut opts = Options {
+                area_weight: Some(w),
+                ..Options::default()
+            };
+            if let Some(n) = iterations {
+                opts.relax_sweeps = n;
+            }
+            let t = Instant::now();
+            let name = path.file_name().unwrap().to_string_lossy();
+            match spherize(&m.positions, &m.triangles, &opts, &mut Progress::none()) {
+                Ok(out) => {
+                    let wall = t.elapsed().as_secs_f64();
+                    let d = metrics::measure(&m.positions, &out.sphere, &m.triangles);
+                    let r = &out.report;
+                    println!(
+                        "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | - | {} |",
+                        m.positions.len(),
+                        r.time_reinsert,
+                        r.time_relax,
+                        d.log_area_std,
+                        d.angle_mean,
+                        d.area,
+                        r.relax_moves
+                    );
+                }
+                Err(e) => println!("| {name} | {w} | {} | failed: {e} |", m.positions.len()),
+            }
+        }
+    }
+}

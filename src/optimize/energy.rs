@@ -1,0 +1,308 @@
+//! The distortion energy of one face, and its gradient.
+//!
+//! A face `(p0, p1, p2)` of the sphere mesh is compared with its reference:
+//! the shape of the input triangle it stands for (its three cotangents) and
+//! its share of the input's area. With `A` the area of the chord (planar)
+//! triangle, `A_s` the area of the spherical triangle (the sphere has
+//! `4 pi`, so `4 pi share` is the area the face should have) and
+//! `C = sum_i cot_i |e_i|^2` (`e_i` the sphere edge opposite corner `i`,
+//! `cot_i` the reference's cotangent at `i`), the energy per unit of the
+//! reference's area is
+//!
+//! ```text
+//! d = angle * C / (4 A)  +  area * (r + 1/r) / 2,      r = A_s / (4 pi share)
+//! ```
+//!
+//! - `C / (4 A)` is half the MIPS energy `|J|^2 / det J` of the linear map
+//!   `J` from the reference triangle to the chord triangle: 1 for a
+//!   similarity, larger for any change of angles, infinite when the sphere
+//!   triangle degenerates. It does not depend on the reference's area.
+//! - `(r + 1/r) / 2` is 1 when the face has exactly its share of the
+//!   sphere, and grows without bound when it is crushed or blown up.
+//!   Spherical areas, not chord areas: on coarse levels a face can cover a
+//!   good part of the sphere, where its chord triangle's area says little
+//!   (it shrinks again as the face grows past a hemisphere).
+//!
+//! Both terms are barriers: the energy is infinite for a face that is not
+//! positively oriented (in floating point; the exact check is separate).
+//! The face's energy is `share * d`, so the mesh's energy is the mean of
+//! `d` over the reference surface. `angle` and `area` come from the
+//! options' area weight `w`: `area = w`, `angle = max(1 - w, MIN_ANGLE)`.
+
+use glam::DVec3;
+
+use crate::predicates::orient_origin;
+
+/// The angle term never drops below this weight: with area alone a sliver
+/// of the right area would cost nothing.
+pub const MIN_ANGLE: f64 = 0.02;
+
+/// The weights of the two terms of the energy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weights {
+    pub angle: f64,
+    pub area: f64,
+    /// Weight of the product of the two terms (the symmetric Dirichlet
+    /// energy of the chord triangle is `4 * angle term * area term` up to
+    /// the chord/spherical area difference). Measured on the shared meshes
+    /// (`energy_study`), it trades area for angles like the sum with an area
+    /// weight of 0.5, so the presets leave it at 0.
+    pub product: f64,
+}
+
+impl Weights {
+    /// From a weight `w` in [0, 1] of area against angles.
+    pub fn from_area_weight(w: f64) -> Weights {
+        let w = w.clamp(0.0, 1.0);
+        Weights {
+            angle: (1.0 - w).max(MIN_ANGLE),
+            area: w,
+            product: 0.0,
+        }
+    }
+}
+
+/// What a face is compared with: the cotangents of its reference triangle
+/// at its three corners (in the face's corner order), and its share of the
+/// reference area (the shares of a mesh sum to 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FaceRef {
+    pub cot: [f64; 3],
+    pub share: f64,
+}
+
+impl FaceRef {
+    /// The same reference with the corners rotated so that corner `i` comes first.
+    #[inline]
+    pub fn rotated(&self, i: usize) -> FaceRef {
+        let c = self.cot;
+        FaceRef {
+            cot: [c[i], c[(i + 1) % 3], c[(i + 2) % 3]],
+            share: self.share,
+        }
+    }
+}
+
+/// Cotangents of the angles at `p0`, `p1`, `p2` of a reference triangle.
+/// Angles below `min_angle` (radians) are regularized: the three angles are
+/// blended toward 60 degrees just enough that the smallest is `min_angle`
+/// (they still sum to pi). A degenerate or non-finite triangle gets an
+/// equilateral stand-in. Coarse levels of a hierarchy have 3D triangles
+/// that are slivers although the surface they stand for is not; matching
+/// them would make slivers on the sphere.
+pub fn reference_cots(p0: DVec3, p1: DVec3, p2: DVec3, min_angle: f64) -> [f64; 3] {
+    let twice = (p1 - p0).cross(p2 - p0).length();
+    let third = 1.0 / 3f64.sqrt();
+    if !(twice > 0.0 && twice.is_finite()) {
+        return [third; 3];
+    }
+    let d0 = (p1 - p0).dot(p2 - p0);
+    let d1 = (p2 - p1).dot(p0 - p1);
+    let d2 = (p0 - p2).dot(p1 - p2);
+    let cots = [d0 / twice, d1 / twice, d2 / twice];
+    let limit = 1.0 / min_angle.tan();
+    if cots.iter().all(|&c| c <= limit && c.is_finite()) {
+        return cots;
+    }
+    let ang = [twice.atan2(d0), twice.atan2(d1), twice.atan2(d2)];
+    let lo = ang[0].min(ang[1]).min(ang[2]);
+    let sixty = std::f64::consts::FRAC_PI_3;
+    let t = ((min_angle - lo) / (sixty - lo)).clamp(0.0, 1.0);
+    ang.map(|x| 1.0 / ((1.0 - t) * x + t * sixty).tan())
+}
+
+/// The quantities a face's energy is made of: twice the chord triangle's
+/// area vector `n`, `C = sum_i cot_i |e_i|^2`, and the numerator `N` and
+/// denominator `D` of the spherical area `2 atan2(N, D)` (Van Oosterom and
+/// Strackee: `N = det(p0, p1, p2)`, `D = 1 + p0.p1 + p1.p2 + p2.p0`).
+/// `None` when the face is not positive: `N <= 0`, except for a face of
+/// nearly half the sphere (`D < 0`), where `N` is tiny, its sign in
+/// floating point is not to be trusted and the exact predicate decides.
+struct Parts {
+    n: DVec3,
+    c: f64,
+    num: f64,
+    den: f64,
+    e: [DVec3; 3],
+}
+
+#[inline]
+fn parts(p: &[DVec3; 3], r: &FaceRef) -> Option<Parts> {
+    let e = [p[2] - p[1], p[0] - p[2], p[1] - p[0]];
+    let n = e[2].cross(-e[1]);
+    let mut num = p[0].dot(p[1].cross(p[2]));
+    let den = 1.0 + p[0].dot(p[1]) + p[1].dot(p[2]) + p[2].dot(p[0]);
+    if !(num > 0.0) {
+        if den < 0.0 && orient_origin(p[0], p[1], p[2]) == 1 {
+            num = 0.0;
+        } else {
+            return None;
+        }
+    }
+    if !(n.length_squared() > 0.0) {
+        return None;
+    }
+    let c = r.cot[0] * e[0].length_squared()
+        + r.cot[1] * e[1].length_squared()
+        + r.cot[2] * e[2].length_squared();
+    Some(Parts { n, c, num, den, e })
+}
+
+/// The energy `share * d` of a face (see the module notes); infinite when
+/// the face is not positively oriented or has no area.
+#[inline]
+pub fn face_energy(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> f64 {
+    let Some(q) = parts(p, r) else {
+        return f64::INFINITY;
+    };
+    let chord = 0.5 * q.n.length();
+    let ratio = 2.0 * q.num.atan2(q.den) / (FOUR_PI * r.share);
+    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
+    r.share * (w.angle * m + w.area * a + w.product * m * a)
+}
+
+/// The energy of a face and its (Euclidean) gradient with respect to each
+/// corner; the tangent part is the derivative along the sphere. `None`
+/// where the energy is infinite.
+#[inline]
+pub fn face_gradient(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<(f64, [DVec3; 3])> {
+    let q = parts(p, r)?;
+    let len = q.n.length();
+    let chord = 0.5 * len;
+    let target = FOUR_PI * r.share;
+    let sph = 2.0 * q.num.atan2(q.den);
+    let ratio = sph / target;
+    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
+    let energy = r.share * (w.angle * m + w.area * a + w.product * m * a);
+    let km = r.share * (w.angle + w.product * a);
+    let ka = r.share * (w.area + w.product * m);
+    let dd_dc = km / (4.0 * chord);
+    let dd_dchord = -km * q.c / (4.0 * chord * chord);
+    let dd_dsph = ka * 0.5 * (1.0 / target - target / (sph * sph));
+    let k = 2.0 / (q.num * q.num + q.den * q.den);
+    let nh = q.n / len;
+    let e = q.e;
+    let mut g = [DVec3::ZERO; 3];
+    for i in 0..3 {
+        let (j, l) = ((i + 1) % 3, (i + 2) % 3);
+        // e[j] = p_i - p_l, e[l] = p_j - p_i.
+        let dchord = 0.5 * nh.cross(e[i]);
+        let dc = 2.0 * r.cot[j] * e[j] - 2.0 * r.cot[l] * e[l];
+        let dnum = p[j].cross(p[l]);
+        let dden = p[j] + p[l];
+        let dsph = k * (q.den * dnum - q.num * dden);
+        g[i] = dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph;
+    }
+    Some((energy, g))
+}
+
+/// [`face_gradient`] for the first corner only (the moving vertex of a star).
+#[inline]
+pub fn face_gradient_first(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<(f64, DVec3)> {
+    let q = parts(p, r)?;
+    let len = q.n.length();
+    let chord = 0.5 * len;
+    let target = FOUR_PI * r.share;
+    let sph = 2.0 * q.num.atan2(q.den);
+    let ratio = sph / target;
+    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
+    let energy = r.share * (w.angle * m + w.area * a + w.product * m * a);
+    let km = r.share * (w.angle + w.product * a);
+    let ka = r.share * (w.area + w.product * m);
+    let dd_dc = km / (4.0 * chord);
+    let dd_dchord = -km * q.c / (4.0 * chord * chord);
+    let dd_dsph = ka * 0.5 * (1.0 / target - target / (sph * sph));
+    let k = 2.0 / (q.num * q.num + q.den * q.den);
+    let e = q.e;
+    let dchord = 0.5 * (q.n / len).cross(e[0]);
+    let dc = 2.0 * r.cot[1] * e[1] - 2.0 * r.cot[2] * e[2];
+    let dsph = k * (q.den * p[1].cross(p[2]) - q.num * (p[1] + p[2]));
+    Some((energy, dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph))
+}
+
+const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
+
+/// Total chord area of the faces.
+pub fn chord_area(p: &[DVec3; 3]) -> f64 {
+    0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri() -> [DVec3; 3] {
+        [
+            DVec3::new(1.0, 0.1, 0.2).normalize(),
+            DVec3::new(0.2, 1.0, 0.1).normalize(),
+            DVec3::new(0.1, 0.3, 1.0).normalize(),
+        ]
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let p = tri();
+        let r = FaceRef {
+            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
+            share: 0.3,
+        };
+        for w in [0.0, 0.5, 0.97] {
+            let w = Weights::from_area_weight(w);
+            let (e, g) = face_gradient(&p, &r, w).unwrap();
+            let (e1, g1) = face_gradient_first(&p, &r, w).unwrap();
+            assert!((e - e1).abs() < 1e-14 && (g[0] - g1).length() < 1e-12);
+            assert!((e - face_energy(&p, &r, w)).abs() < 1e-14);
+            for i in 0..3 {
+                for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
+                    let h = 1e-6;
+                    let (mut a, mut b) = (p, p);
+                    a[i] += h * axis;
+                    b[i] -= h * axis;
+                    let fd = (face_energy(&a, &r, w) - face_energy(&b, &r, w)) / (2.0 * h);
+                    assert!((fd - g[i].dot(axis)).abs() < 1e-6 * (1.0 + fd.abs()), "{fd} {}", g[i].dot(axis));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn minimal_for_a_scaled_copy() {
+        // A sphere face that is a scaled copy of its reference, with its
+        // share of the sphere, has the least energy: 1 per unit share.
+        let p = tri();
+        let (num, den) = (p[0].dot(p[1].cross(p[2])), 1.0 + p[0].dot(p[1]) + p[1].dot(p[2]) + p[2].dot(p[0]));
+        let share = 2.0 * num.atan2(den) / (4.0 * std::f64::consts::PI);
+        let r = FaceRef {
+            cot: reference_cots(p[0] * 3.0, p[1] * 3.0, p[2] * 3.0, 0.01),
+            share,
+        };
+        let w = Weights::from_area_weight(0.5);
+        let e = face_energy(&p, &r, w);
+        assert!((e - share * (w.angle + w.area + w.product)).abs() < 1e-12, "{e}");
+        // Flipped: infinite.
+        let q = [p[0], p[2], p[1]];
+        assert_eq!(face_energy(&q, &r, w), f64::INFINITY);
+        assert!(face_gradient(&q, &r, w).is_none());
+    }
+
+    #[test]
+    fn a_face_of_half_the_sphere_is_finite() {
+        // Three points on a great circle, positive in exact arithmetic:
+        // half the sphere.
+        let p = [DVec3::X, DVec3::Y, DVec3::new(-1.0, -1e-17, 0.0).normalize()];
+        let r = FaceRef { cot: [0.5; 3], share: 0.5 };
+        if orient_origin(p[0], p[1], p[2]) == 1 {
+            let e = face_energy(&p, &r, Weights::from_area_weight(1.0));
+            assert!(e.is_finite());
+        }
+    }
+
+    #[test]
+    fn regularized_cotangents_are_a_triangle() {
+        let c = reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 1e-9, 0.0), 3f64.to_radians());
+        // The angles sum to pi.
+        let sum: f64 = c.iter().map(|&x| (1.0 / x).atan().rem_euclid(std::f64::consts::PI)).sum();
+        assert!((sum - std::f64::consts::PI).abs() < 1e-9, "{sum}");
+        assert_eq!(reference_cots(DVec3::ZERO, DVec3::X, DVec3::X, 0.05), [1.0 / 3f64.sqrt(); 3]);
+    }
+}

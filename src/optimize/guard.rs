@@ -1,0 +1,135 @@
+//! Validity-guarded moves: the exact orientation check every accepted
+//! position passes, with a floating-point filter in front of it.
+//!
+//! Moving one vertex with all of its faces positive keeps a bijective
+//! embedding bijective: its 1-ring is the boundary of the embedded rest of
+//! the mesh, a simple closed curve, so a fan of positive triangles from the
+//! vertex winds around it exactly once. Moving many vertices at once with
+//! every face positive keeps the covering degree (a continuous integer
+//! along a path of embeddings with positive faces), hence 1.
+
+use glam::DVec3;
+
+use crate::predicates::orient_origin;
+
+/// `p / |p|`, or `None` when `p` is zero or not finite.
+#[inline]
+pub(crate) fn unit(p: DVec3) -> Option<DVec3> {
+    let l = p.length();
+    (l.is_finite() && l > 1e-150).then(|| p / l)
+}
+
+/// Every face `(q, a, b)` for the listed opposite edges positive (exact).
+#[inline]
+pub(crate) fn fan_ok(q: DVec3, opp: &[(u32, u32)], sphere: &[DVec3]) -> bool {
+    opp.iter()
+        .all(|&(a, b)| positive(q, sphere[a as usize], sphere[b as usize]))
+}
+
+/// The outcome of a guarded move.
+pub enum Move {
+    /// A valid new position.
+    Accepted(DVec3),
+    /// Every tried step failed the check.
+    Refused,
+    /// Already at the target (to rounding).
+    Stay,
+}
+
+/// From the valid position `p` toward `target`: `normalize(p + t (target - p))`
+/// for `t = 1, 1/2, ...` (`halvings` times), the first that `ok` accepts.
+#[inline]
+pub(crate) fn line_search(
+    p: DVec3,
+    target: DVec3,
+    halvings: u32,
+    mut ok: impl FnMut(DVec3) -> bool,
+) -> Move {
+    let delta = target - p;
+    if !(delta.length_squared() > 1e-28) {
+        return Move::Stay;
+    }
+    let mut t = 1.0;
+    for _ in 0..=halvings {
+        let Some(q) = unit(p + t * delta) else {
+            return Move::Refused;
+        };
+        if q == p {
+            return Move::Stay;
+        }
+        if ok(q) {
+            return Move::Accepted(q);
+        }
+        t *= 0.5;
+    }
+    Move::Refused
+}
+
+/// Whether `orient_origin(a, b, c) == 1`, with a floating-point filter in
+/// front of the exact predicate: the determinant `a . (b x c)` in floating
+/// point is trusted when it exceeds 1e-15 times its permanent (Shewchuk's
+/// stage-A bound for orient3d is (7 + 56 eps) eps = 7.8e-16 for the same
+/// expression structure; the differences with the origin are exact).
+/// Otherwise the exact predicate decides.
+#[inline]
+pub(crate) fn positive(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    let (p0, q0) = (b.y * c.z, b.z * c.y);
+    let (p1, q1) = (b.z * c.x, b.x * c.z);
+    let (p2, q2) = (b.x * c.y, b.y * c.x);
+    let det = a.x * (p0 - q0) + a.y * (p1 - q1) + a.z * (p2 - q2);
+    let perm = a.x.abs() * (p0.abs() + q0.abs())
+        + a.y.abs() * (p1.abs() + q1.abs())
+        + a.z.abs() * (p2.abs() + q2.abs());
+    let bound = 1e-15 * perm;
+    if det > bound {
+        true
+    } else if det < -bound {
+        false
+    } else {
+        orient_origin(a, b, c) == 1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn filtered_orientation_agrees_with_the_exact_predicate() {
+        // Near-degenerate triples: c close to the plane of a, b and the origin.
+        let mut x: u64 = 12345;
+        let mut rnd = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut undecided = 0;
+        for i in 0..20000 {
+            let a = DVec3::new(rnd(), rnd(), rnd()).normalize();
+            let b = DVec3::new(rnd(), rnd(), rnd()).normalize();
+            let t = rnd();
+            let off = 10f64.powi(-((i % 18) as i32)) * rnd();
+            let c = (a * t + b * (1.0 - t) + a.cross(b) * off).normalize();
+            for (p, q, r) in [(a, b, c), (b, c, a), (c, b, a)] {
+                let exact = orient_origin(p, q, r) == 1;
+                assert_eq!(positive(p, q, r), exact, "{p:?} {q:?} {r:?}");
+                undecided += (orient_origin(p, q, r) == 0) as u32;
+            }
+        }
+        assert!(undecided < 60000);
+    }
+
+    #[test]
+    fn line_search_refuses_everything_when_nothing_is_valid() {
+        let p = DVec3::X;
+        match line_search(p, DVec3::Y, 4, |_| false) {
+            Move::Refused => {}
+            _ => panic!("must refuse"),
+        }
+        match line_search(p, p, 4, |_| true) {
+            Move::Stay => {}
+            _ => panic!("must stay"),
+        }
+    }
+}

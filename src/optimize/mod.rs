@@ -1,0 +1,344 @@
+//! Beyond the paper: the optimizer of the sphere embedding. It runs at
+//! every level of step 5 (each time the reinsertion has grown the mesh by
+//! a fixed factor, see [`crate::reinsert`]) and, as a final phase, on the
+//! full mesh ([`optimize`]). Area is spread while the mesh is coarse, where
+//! one vertex stands for a whole region and a local move shifts area across
+//! the sphere; the final phase fixes what is left, with global steps for
+//! the low frequencies and local sweeps for the rest.
+//!
+//! | what | where |
+//! |---|---|
+//! | the energy of a face (area and angle terms, their weights) | [`energy`] |
+//! | a Newton step of one vertex, bounded by the kernel of its ring | [`vertex`] |
+//! | a preconditioned step of all vertices, bounded by each face's orientation cubic | [`global`] |
+//! | the exact check every accepted position passes | [`guard`] |
+//!
+//! # Never losing injectivity
+//! Every accepted position passes the exact orientation test of every face
+//! it belongs to, evaluated on the stored unit vectors; every step is also
+//! bounded beforehand so that, in exact arithmetic, no face reaches zero
+//! along it (linear bound for one vertex, cubic for all). So every face
+//! stays positive, and the covering degree, an integer that cannot jump
+//! along a path of embeddings with positive faces, stays 1: the map stays
+//! a bijection. [`crate::certify`] checks the result again at the end.
+//!
+//! # Energies
+//! One energy with a weight between area and angles ([`energy`]): the
+//! options' `energy` is a preset of that weight (`balanced` 0.75,
+//! `conformal` 0, `authalic` 0.97) and `area_weight` overrides it. Both terms
+//! are barriers (infinite for a degenerate triangle), so needles cost.
+
+pub mod energy;
+pub mod guard;
+pub mod global;
+pub mod vertex;
+
+use glam::DVec3;
+
+use crate::error::Result;
+use crate::progress::{Progress, Stage};
+use crate::progressive::ProgressiveMesh;
+
+pub use energy::{FaceRef, Weights};
+use vertex::{StarFace, vertex_step};
+
+/// The connectivity a sweep needs: the faces around a vertex and the corners of a face.
+pub trait Topology {
+    fn faces_of(&self, v: u32) -> &[u32];
+    fn tri(&self, f: u32) -> [u32; 3];
+}
+
+impl Topology for ProgressiveMesh {
+    #[inline]
+    fn faces_of(&self, v: u32) -> &[u32] {
+        ProgressiveMesh::faces_of(self, v)
+    }
+    #[inline]
+    fn tri(&self, f: u32) -> [u32; 3] {
+        ProgressiveMesh::tri(self, f)
+    }
+}
+
+/// A fixed mesh: its triangles and, per vertex, the faces around it (compressed rows).
+pub struct FixedMesh<'a> {
+    tris: &'a [[u32; 3]],
+    offsets: Vec<u32>,
+    faces: Vec<u32>,
+}
+
+impl<'a> FixedMesh<'a> {
+    pub fn new(n: usize, tris: &'a [[u32; 3]]) -> Self {
+        let mut offsets = vec![0u32; n + 1];
+        for &v in tris.iter().flatten() {
+            offsets[v as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut faces = vec![0u32; 3 * tris.len()];
+        for (f, t) in tris.iter().enumerate() {
+            for &v in t {
+                faces[fill[v as usize] as usize] = f as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        FixedMesh {
+            tris,
+            offsets,
+            faces,
+        }
+    }
+}
+
+impl Topology for FixedMesh<'_> {
+    #[inline]
+    fn faces_of(&self, v: u32) -> &[u32] {
+        &self.faces[self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize]
+    }
+    #[inline]
+    fn tri(&self, f: u32) -> [u32; 3] {
+        self.tris[f as usize]
+    }
+}
+
+/// One Gauss-Seidel sweep of [`vertex_step`] over `vertices`, in order.
+/// `refs` is indexed by face. Returns the number of moves.
+pub fn sweep<T: Topology>(
+    topo: &T,
+    vertices: &[u32],
+    sphere: &mut [DVec3],
+    refs: &[FaceRef],
+    w: Weights,
+    star: &mut Vec<StarFace>,
+) -> u64 {
+    let mut moves = 0;
+    for &v in vertices {
+        star.clear();
+        for &f in topo.faces_of(v) {
+            let t = topo.tri(f);
+            let i = t.iter().position(|&x| x == v).unwrap_or(0);
+            star.push(StarFace {
+                a: t[(i + 1) % 3],
+                b: t[(i + 2) % 3],
+                r: refs[f as usize].rotated(i),
+            });
+        }
+        if star.is_empty() {
+            continue;
+        }
+        if let Some(q) = vertex_step(sphere[v as usize], star, sphere, w) {
+            sphere[v as usize] = q;
+            moves += 1;
+        }
+    }
+    moves
+}
+
+/// Options of the final phase ([`optimize`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptimizeOptions {
+    /// Weight of area against angles, in [0, 1] (see [`energy`]).
+    pub area_weight: f64,
+    /// Iterations: each a global step, then a local sweep of every vertex. Default 4.
+    pub iterations: u32,
+    /// Reference angles below this (degrees) are regularized ([`energy::reference_cots`]). Default 1.
+    pub min_angle_deg: f64,
+    /// Reference areas below this fraction of the mean face area are raised to it. Default 1e-3.
+    pub min_share: f64,
+}
+
+impl Default for OptimizeOptions {
+    fn default() -> Self {
+        OptimizeOptions {
+            area_weight: 0.75,
+            iterations: 4,
+            min_angle_deg: 1.0,
+            min_share: 1e-3,
+        }
+    }
+}
+
+/// What the final phase did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OptimizeStats {
+    /// Accepted single-vertex moves.
+    pub moves: u64,
+    /// Global steps tried, and accepted.
+    pub iterations: u64,
+    pub global_steps: u64,
+}
+
+/// The references of the faces of a mesh: cotangents of `reference`'s
+/// triangles (regularized below `min_angle` radians) and area shares
+/// (areas below `min_share` times the mean raised to it).
+pub fn face_refs(reference: &[DVec3], tris: &[[u32; 3]], min_angle: f64, min_share: f64) -> Vec<FaceRef> {
+    let areas: Vec<f64> = tris
+        .iter()
+        .map(|t| energy::chord_area(&t.map(|v| reference[v as usize])))
+        .collect();
+    let mean = areas.iter().sum::<f64>() / tris.len().max(1) as f64;
+    let floor = min_share * mean;
+    let total: f64 = areas.iter().map(|&a| a.max(floor)).sum();
+    tris.iter()
+        .zip(&areas)
+        .map(|(t, &a)| {
+            let [p0, p1, p2] = t.map(|v| reference[v as usize]);
+            FaceRef {
+                cot: energy::reference_cots(p0, p1, p2, min_angle),
+                share: if total > 0.0 { a.max(floor) / total } else { 1.0 / tris.len() as f64 },
+            }
+        })
+        .collect()
+}
+
+/// Total chord area of the faces `tris` of `sphere`.
+pub fn total_chord_area(sphere: &[DVec3], tris: impl Iterator<Item = [u32; 3]>) -> f64 {
+    tris.map(|t| energy::chord_area(&t.map(|v| sphere[v as usize]))).sum()
+}
+
+/// Iterations stop when one gained less than this fraction of the energy.
+const TOLERANCE: f64 = 1e-4;
+
+/// The engine of every phase: `iterations` times, a global step of all
+/// vertices, then a local sweep of every vertex. `sphere` holds a valid
+/// embedding of `tris` (every face positive); `refs` has one entry per
+/// face. Every accepted step keeps every face positive (exact check).
+pub fn optimize_embedding(
+    sphere: &mut [DVec3],
+    tris: &[[u32; 3]],
+    refs: &[FaceRef],
+    w: Weights,
+    iterations: u32,
+    progress: &mut Progress,
+    stage: Option<Stage>,
+) -> Result<OptimizeStats> {
+    let mut stats = OptimizeStats::default();
+    if iterations == 0 || tris.is_empty() {
+        return Ok(stats);
+    }
+    let mesh = FixedMesh::new(sphere.len(), tris);
+    let vertices: Vec<u32> = (0..sphere.len() as u32)
+        .filter(|&v| !mesh.faces_of(v).is_empty())
+        .collect();
+    let mut global = global::Global::new(sphere.len(), tris);
+    let mut star = Vec::new();
+    let mut last = f64::INFINITY;
+    for it in 0..iterations {
+        if let Some(stage) = stage {
+            progress.report(stage, it as f64 / iterations as f64)?;
+        }
+        stats.iterations += 1;
+        let (stepped, e) = global.step(sphere, tris, refs, w);
+        stats.global_steps += stepped as u64;
+        // Converged: the last iteration gained less than TOLERANCE of the energy.
+        if last - e < TOLERANCE * e {
+            break;
+        }
+        last = e;
+        stats.moves += sweep(&mesh, &vertices, sphere, refs, w, &mut star);
+    }
+    Ok(stats)
+}
+
+/// The final phase: optimizes the valid embedding `sphere` of the mesh
+/// `tris` (outward wound, every face positive) toward `reference` (the
+/// PCA-normalized input positions). Every accepted step keeps every face
+/// positive (exact check).
+pub fn optimize(
+    sphere: &mut [DVec3],
+    reference: &[DVec3],
+    tris: &[[u32; 3]],
+    opts: &OptimizeOptions,
+    progress: &mut Progress,
+) -> Result<OptimizeStats> {
+    let refs = face_refs(
+        reference,
+        tris,
+        opts.min_angle_deg.to_radians().clamp(1e-6, 1.0),
+        opts.min_share,
+    );
+    let w = Weights::from_area_weight(opts.area_weight);
+    let mut stats =
+        optimize_embedding(sphere, tris, &refs, w, opts.iterations, progress, Some(Stage::Relax))?;
+    if opts.iterations > 0 {
+        stats.moves += crushed_sweeps(sphere, reference, tris, &refs, w);
+    }
+    progress.report(Stage::Relax, 1.0)?;
+    Ok(stats)
+}
+
+/// A corner is crushed when its angle on the sphere is below 1/CRUSHED of
+/// its input angle: its term in eq. 5 is then at least (CRUSHED - 1)^2.
+const CRUSHED: f64 = 2.0;
+/// Sweeps of the crushed-face phase, and its budget of vertex visits per vertex of the mesh.
+const CRUSHED_SWEEPS: u32 = 40;
+const CRUSHED_BUDGET: f64 = 2.0;
+
+/// Faces with a crushed corner (planar angles of the sphere mesh and of the input).
+fn crushed(sphere: &[DVec3], reference: &[DVec3], tris: &[[u32; 3]], f: usize) -> bool {
+    let t = tris[f];
+    let s = crate::metrics::angles(sphere[t[0] as usize], sphere[t[1] as usize], sphere[t[2] as usize]);
+    let m = crate::metrics::angles(reference[t[0] as usize], reference[t[1] as usize], reference[t[2] as usize]);
+    (0..3).any(|i| s[i] * CRUSHED < m[i])
+}
+
+/// The last part of the final phase: local sweeps over the corners of
+/// crushed faces and their neighbours only (a few faces whose terms
+/// dominate eq. 5 and that need many local moves to open up), until none
+/// is left, their number has not dropped for 5 sweeps, or the budget is spent.
+fn crushed_sweeps(
+    sphere: &mut [DVec3],
+    reference: &[DVec3],
+    tris: &[[u32; 3]],
+    refs: &[FaceRef],
+    w: Weights,
+) -> u64 {
+    let mesh = FixedMesh::new(sphere.len(), tris);
+    let mut faces: Vec<u32> = (0..tris.len()).filter(|&f| crushed(sphere, reference, tris, f)).map(|f| f as u32).collect();
+    let (mut best, mut stall, mut visits, mut moves) = (usize::MAX, 0, 0usize, 0u64);
+    let budget = (CRUSHED_BUDGET * sphere.len() as f64) as usize;
+    let mut star = Vec::new();
+    let mut mark = vec![false; sphere.len()];
+    let mut verts: Vec<u32> = Vec::new();
+    for _ in 0..CRUSHED_SWEEPS {
+        if faces.is_empty() || visits > budget {
+            break;
+        }
+        if faces.len() < best {
+            (best, stall) = (faces.len(), 0);
+        } else {
+            stall += 1;
+            if stall >= 5 {
+                break;
+            }
+        }
+        verts.clear();
+        for &f in &faces {
+            for &v in &tris[f as usize] {
+                for &g in mesh.faces_of(v) {
+                    for &u in &tris[g as usize] {
+                        if !mark[u as usize] {
+                            mark[u as usize] = true;
+                            verts.push(u);
+                        }
+                    }
+                }
+            }
+        }
+        verts.sort_unstable();
+        visits += verts.len();
+        moves += sweep(&mesh, &verts, sphere, refs, w, &mut star);
+        // Only faces around the visited vertices can have changed.
+        let mut near: Vec<u32> = verts.iter().flat_map(|&v| mesh.faces_of(v).iter().copied()).collect();
+        near.sort_unstable();
+        near.dedup();
+        for &v in &verts {
+            mark[v as usize] = false;
+        }
+        faces.retain(|f| near.binary_search(f).is_err());
+        faces.extend(near.into_iter().filter(|&f| crushed(sphere, reference, tris, f as usize)));
+        faces.sort_unstable();
+    }
+    moves
+}

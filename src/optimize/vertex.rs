@@ -1,0 +1,148 @@
+//! A Newton step of one vertex in its tangent plane, bounded by the kernel
+//! of its 1-ring.
+//!
+//! The star of `v` is the fan of faces `(v, a, b)`. Moving `v` from `q`
+//! along a tangent direction `d` to `normalize(q + t d)` changes the sign
+//! of no face as long as `det(q + t d, a, b) = q . (a x b) + t d . (a x b)`
+//! stays positive (normalizing multiplies a row of the determinant by a
+//! positive number): linear in `t`, so the largest safe step is the
+//! smallest `(q . n) / (-d . n)` over the faces with `d . n < 0`. The step
+//! starts at 0.9 of that bound (or 1, the Newton step, if smaller), halves
+//! until the energy decreases enough (Armijo) and every face of the star
+//! passes the exact check on the rounded unit vector.
+
+use glam::DVec3;
+
+use super::energy::{FaceRef, Weights, face_gradient_first};
+use super::guard::{positive, unit};
+
+/// One face `(v, a, b)` of a star: the opposite edge and the reference,
+/// rotated so that its first corner is `v`.
+#[derive(Clone, Copy, Debug)]
+pub struct StarFace {
+    pub a: u32,
+    pub b: u32,
+    pub r: FaceRef,
+}
+
+/// Energy and gradient (3D, at `q`) of a star; `None` if a face is not positive.
+#[inline]
+fn star_gradient(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> Option<(f64, DVec3)> {
+    let (mut e, mut g) = (0.0, DVec3::ZERO);
+    for f in star {
+        let p = [q, sphere[f.a as usize], sphere[f.b as usize]];
+        let (fe, fg) = face_gradient_first(&p, &f.r, w)?;
+        e += fe;
+        g += fg;
+    }
+    Some((e, g))
+}
+
+#[inline]
+fn star_energy(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> f64 {
+    let mut e = 0.0;
+    for f in star {
+        let p = [q, sphere[f.a as usize], sphere[f.b as usize]];
+        e += super::energy::face_energy(&p, &f.r, w);
+        if e == f64::INFINITY {
+            break;
+        }
+    }
+    e
+}
+
+/// A vertex is left where it is when the first-order gain of a move across
+/// a tenth of its star is below this fraction of the star's energy.
+const CONVERGED: f64 = 1e-5;
+
+/// Halvings of the step before a vertex is left where it is.
+const HALVINGS: u32 = 12;
+
+/// A descent step of the star's energy from `q` (valid: every face of the
+/// star positive). Returns the new position, which passed the exact check
+/// of every face of the star, or `None` when no step of the line search
+/// both decreased the energy and passed the check.
+pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> Option<DVec3> {
+    let (e0, g) = star_gradient(q, star, sphere, w)?;
+    let (t1, t2) = q.any_orthonormal_pair();
+    let g2 = [g.dot(t1), g.dot(t2)];
+    if !(g2[0] * g2[0] + g2[1] * g2[1] > 0.0) || !e0.is_finite() {
+        return None;
+    }
+    let mut near = f64::INFINITY;
+    for f in star {
+        near = near.min((sphere[f.a as usize] - q).length_squared());
+    }
+    // Converged: a move across a tenth of the star would gain too little.
+    if (g2[0] * g2[0] + g2[1] * g2[1]).sqrt() * 0.1 * near.sqrt() < CONVERGED * e0 {
+        return None;
+    }
+    // A finite-difference Hessian in the tangent plane, at a scale well
+    // inside the star.
+    let h = 1e-4 * near.sqrt();
+    let mut hess = [[0.0; 2]; 2];
+    let mut fd_ok = h > 0.0;
+    for (j, t) in [t1, t2].into_iter().enumerate() {
+        if !fd_ok {
+            break;
+        }
+        match unit(q + h * t).and_then(|qh| star_gradient(qh, star, sphere, w)) {
+            Some((_, gh)) => {
+                hess[0][j] = (gh.dot(t1) - g2[0]) / h;
+                hess[1][j] = (gh.dot(t2) - g2[1]) / h;
+            }
+            None => fd_ok = false,
+        }
+    }
+    let (mut a, b, mut c) = (hess[0][0], 0.5 * (hess[0][1] + hess[1][0]), hess[1][1]);
+    let step2 = if fd_ok && a.is_finite() && b.is_finite() && c.is_finite() {
+        // Make it positive definite: shift the smaller eigenvalue up to a
+        // fraction of the larger.
+        let mean = 0.5 * (a + c);
+        let rad = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+        let (lo, hi) = (mean - rad, mean + rad);
+        let floor = 1e-3 * hi.abs().max(1e-300);
+        if lo < floor {
+            a += floor - lo;
+            c += floor - lo;
+        }
+        let det = a * c - b * b;
+        [-(c * g2[0] - b * g2[1]) / det, -(a * g2[1] - b * g2[0]) / det]
+    } else {
+        // Gradient step scaled to a tenth of the nearest neighbour's distance.
+        let gl = (g2[0] * g2[0] + g2[1] * g2[1]).sqrt();
+        let k = 0.1 * near.sqrt() / gl;
+        [-k * g2[0], -k * g2[1]]
+    };
+    let d = step2[0] * t1 + step2[1] * t2;
+    let slope = g.dot(d);
+    if !(slope < 0.0) || !d.is_finite() {
+        return None;
+    }
+    // The kernel bound: det(q + t d, a, b) > 0 for t below each face's root.
+    let mut t_max = f64::INFINITY;
+    for f in star {
+        let n = sphere[f.a as usize].cross(sphere[f.b as usize]);
+        let rate = d.dot(n);
+        if rate < 0.0 {
+            t_max = t_max.min(q.dot(n) / -rate);
+        }
+    }
+    let mut t = (0.9 * t_max).min(1.0);
+    for _ in 0..=HALVINGS {
+        if let Some(qn) = unit(q + t * d)
+            && qn != q
+        {
+            let e = star_energy(qn, star, sphere, w);
+            if e <= e0 + 1e-4 * t * slope
+                && star
+                    .iter()
+                    .all(|f| positive(qn, sphere[f.a as usize], sphere[f.b as usize]))
+            {
+                return Some(qn);
+            }
+        }
+        t *= 0.5;
+    }
+    None
+}
