@@ -297,6 +297,313 @@ pub fn hard_shapes() -> Vec<Shape> {
     ]
 }
 
+// ---------------------------------------------------------------------------
+// Tubes: long thin capped cylinders along a centre curve.
+
+/// The centre curve of a [`tube`]. Every curve is sampled by arc length, so
+/// the rings of a tube are evenly spaced along it whatever its speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Curve {
+    /// A straight segment of this length along +x.
+    Straight { length: f64 },
+    /// A hairpin in the xy-plane: a leg along +x, a half circle of
+    /// `bend_radius` about (leg, bend_radius), and a leg back along -x at
+    /// y = 2 bend_radius.
+    UBend { leg: f64, bend_radius: f64 },
+    /// A helix about z: coil radius `radius`, rise `pitch` per turn.
+    Helix { radius: f64, pitch: f64, turns: f64 },
+    /// A flat Archimedean spiral in the xy-plane, rho = inner + pitch theta / 2 pi,
+    /// theta from 0 to 2 pi turns: adjacent turns' centre lines are `pitch` apart.
+    Spiral { inner: f64, pitch: f64, turns: f64 },
+}
+
+impl Curve {
+    /// The point at parameter `t` in [0, 1] (not arc length in general).
+    pub fn point(&self, t: f64) -> DVec3 {
+        use std::f64::consts::{PI, TAU};
+        match *self {
+            Curve::Straight { length } => DVec3::new(t * length, 0.0, 0.0),
+            Curve::UBend { leg, bend_radius } => {
+                // arc length, then the piece it falls in
+                let total = 2.0 * leg + PI * bend_radius;
+                let s = t * total;
+                if s <= leg {
+                    DVec3::new(s, 0.0, 0.0)
+                } else if s <= leg + PI * bend_radius {
+                    let a = (s - leg) / bend_radius - PI / 2.0;
+                    DVec3::new(
+                        leg + bend_radius * a.cos(),
+                        bend_radius + bend_radius * a.sin(),
+                        0.0,
+                    )
+                } else {
+                    let back = s - leg - PI * bend_radius;
+                    DVec3::new(leg - back, 2.0 * bend_radius, 0.0)
+                }
+            }
+            Curve::Helix {
+                radius,
+                pitch,
+                turns,
+            } => {
+                let a = TAU * turns * t;
+                DVec3::new(radius * a.cos(), radius * a.sin(), pitch * turns * t)
+            }
+            Curve::Spiral {
+                inner,
+                pitch,
+                turns,
+            } => {
+                let a = TAU * turns * t;
+                let rho = inner + pitch * turns * t;
+                DVec3::new(rho * a.cos(), rho * a.sin(), 0.0)
+            }
+        }
+    }
+}
+
+/// A generated tube and where each vertex sits along it.
+#[derive(Clone, Debug)]
+pub struct Tube {
+    pub shape: Shape,
+    /// Rings of `segments` vertices each, evenly spaced along the centre curve.
+    pub rings: u32,
+    pub segments: u32,
+    pub radius: f64,
+    /// Length of the centre curve from the first ring to the last (the caps
+    /// add `radius` at each end).
+    pub length: f64,
+}
+
+impl Tube {
+    /// The ring (0 .. rings) of vertex `v`: the pole of the start cap counts
+    /// as ring 0 and the pole of the end cap as the last ring.
+    pub fn ring_of(&self, v: u32) -> u32 {
+        if v == 0 {
+            0
+        } else {
+            ((v - 1) / self.segments).min(self.rings - 1)
+        }
+    }
+}
+
+/// A closed tube of radius `radius` around `curve`: `rings` circles of
+/// `segments` vertices, evenly spaced along the curve's arc length and framed
+/// by a rotation-minimizing frame (double reflection; for a curve in the
+/// xy-plane the frame's normal is +z throughout), and a cone cap at each end:
+/// a fan to a pole vertex `radius` beyond the end along the tangent.
+///
+/// Vertices: the start pole (index 0), ring k's vertex j at 1 + k segments + j,
+/// then the end pole: `rings * segments + 2` vertices and
+/// `2 * rings * segments` faces, outward wound, genus 0. The curve must keep
+/// its curvature radius above `radius` and distant parts more than
+/// `2 radius` apart, or the surface intersects itself.
+pub fn tube(name: &'static str, curve: Curve, rings: u32, segments: u32, radius: f64) -> Tube {
+    assert!(
+        rings >= 2 && segments >= 3,
+        "a tube needs 2 rings of 3 vertices"
+    );
+    // Arc length of a dense sampling, then each ring's parameter by inversion.
+    let dense = (64 * rings as usize).max(4096);
+    let mut cumulative = Vec::with_capacity(dense + 1);
+    let mut prev = curve.point(0.0);
+    let mut s = 0.0;
+    cumulative.push(0.0);
+    for i in 1..=dense {
+        let p = curve.point(i as f64 / dense as f64);
+        s += (p - prev).length();
+        cumulative.push(s);
+        prev = p;
+    }
+    let length = s;
+    let params: Vec<f64> = (0..rings)
+        .map(|k| {
+            let target = length * k as f64 / (rings - 1) as f64;
+            let i = cumulative.partition_point(|&c| c < target).clamp(1, dense);
+            let (c0, c1) = (cumulative[i - 1], cumulative[i]);
+            let f = if c1 > c0 {
+                (target - c0) / (c1 - c0)
+            } else {
+                0.0
+            };
+            ((i - 1) as f64 + f) / dense as f64
+        })
+        .collect();
+    let tangent = |t: f64| {
+        let h = 1e-7;
+        (curve.point((t + h).min(1.0)) - curve.point((t - h).max(0.0))).normalize()
+    };
+    let centres: Vec<DVec3> = params.iter().map(|&t| curve.point(t)).collect();
+    let tangents: Vec<DVec3> = params.iter().map(|&t| tangent(t)).collect();
+
+    // Rotation-minimizing frame (Wang, Juettler, Zheng & Liu 2008).
+    let t0 = tangents[0];
+    let mut n = DVec3::Z - t0 * t0.dot(DVec3::Z);
+    if n.length_squared() < 1e-12 {
+        n = DVec3::Y - t0 * t0.dot(DVec3::Y);
+    }
+    let mut normals = vec![n.normalize()];
+    for k in 0..rings as usize - 1 {
+        let v1 = centres[k + 1] - centres[k];
+        let c1 = v1.length_squared();
+        let r = normals[k];
+        let rl = r - v1 * (2.0 / c1 * v1.dot(r));
+        let tl = tangents[k] - v1 * (2.0 / c1 * v1.dot(tangents[k]));
+        let v2 = tangents[k + 1] - tl;
+        let c2 = v2.length_squared();
+        let next = if c2 > 1e-30 {
+            rl - v2 * (2.0 / c2 * v2.dot(rl))
+        } else {
+            rl
+        };
+        // remove the drift of rounding: exactly perpendicular, unit
+        let t1 = tangents[k + 1];
+        normals.push((next - t1 * t1.dot(next)).normalize());
+    }
+
+    let (r, seg) = (rings as usize, segments as usize);
+    let mut positions = Vec::with_capacity(r * seg + 2);
+    positions.push(centres[0] - tangents[0] * radius);
+    for k in 0..r {
+        let (t, nk) = (tangents[k], normals[k]);
+        let bk = t.cross(nk);
+        for j in 0..seg {
+            let (sp, cp) = (std::f64::consts::TAU * j as f64 / seg as f64).sin_cos();
+            positions.push(centres[k] + (nk * cp + bk * sp) * radius);
+        }
+    }
+    positions.push(centres[r - 1] + tangents[r - 1] * radius);
+
+    let at = |k: usize, j: usize| (1 + k * seg + j % seg) as u32;
+    let end = (r * seg + 1) as u32;
+    let mut triangles = Vec::with_capacity(2 * r * seg);
+    for j in 0..seg {
+        triangles.push([0, at(0, j + 1), at(0, j)]);
+    }
+    for k in 0..r - 1 {
+        for j in 0..seg {
+            let (a, b, c, d) = (at(k, j), at(k, j + 1), at(k + 1, j), at(k + 1, j + 1));
+            triangles.push([a, b, c]);
+            triangles.push([b, d, c]);
+        }
+    }
+    for j in 0..seg {
+        triangles.push([end, at(r - 1, j), at(r - 1, j + 1)]);
+    }
+    Tube {
+        shape: Shape {
+            name,
+            positions,
+            triangles,
+            star_shaped: matches!(curve, Curve::Straight { .. }),
+        },
+        rings,
+        segments,
+        radius,
+        length,
+    }
+}
+
+/// A straight capped tube of diameter 1 whose length (caps included) is
+/// `aspect` diameters. Named after the aspect when it is 10, 10^2, 10^3 or
+/// 10^4 ("straight-tube-1e3"), "straight-tube" otherwise.
+pub fn straight_tube(aspect: f64, rings: u32, segments: u32) -> Tube {
+    assert!(
+        aspect > 1.0,
+        "aspect {aspect}: the caps alone are 1 diameter long"
+    );
+    let name = match aspect {
+        10.0 => "straight-tube-1e1",
+        100.0 => "straight-tube-1e2",
+        1000.0 => "straight-tube-1e3",
+        10000.0 => "straight-tube-1e4",
+        _ => "straight-tube",
+    };
+    tube(
+        name,
+        Curve::Straight {
+            length: aspect - 1.0,
+        },
+        rings,
+        segments,
+        0.5,
+    )
+}
+
+/// A tube of diameter 1 bent into a tight U: two legs 1 diameter apart
+/// (bend radius 1, i.e. 2 tube radii, at the centre line), `length` along
+/// the centre curve in all.
+pub fn bent_tube(length: f64, rings: u32, segments: u32) -> Tube {
+    let bend_radius = 1.0;
+    let leg = (length - std::f64::consts::PI * bend_radius) / 2.0;
+    assert!(leg > 0.0, "length {length} is shorter than the bend");
+    tube(
+        "bent-tube",
+        Curve::UBend { leg, bend_radius },
+        rings,
+        segments,
+        0.5,
+    )
+}
+
+/// A tube of diameter 1 coiled into a helix of coil radius 1.5 and pitch 1.5
+/// (coils 0.5 apart), `length` along the centre curve.
+pub fn helix_tube(length: f64, rings: u32, segments: u32) -> Tube {
+    let (radius, pitch) = (1.5, 1.5);
+    let per_turn = (std::f64::consts::TAU * radius).hypot(pitch);
+    tube(
+        "helix-tube",
+        Curve::Helix {
+            radius,
+            pitch,
+            turns: length / per_turn,
+        },
+        rings,
+        segments,
+        0.5,
+    )
+}
+
+/// A tube of diameter 1 wound into a tight flat spiral of `turns` turns:
+/// the innermost centre line at radius 1.5 (3 tube radii), adjacent turns'
+/// centre lines 1.25 apart (the surfaces 0.25 apart).
+pub fn spiral_tube(turns: f64, rings: u32, segments: u32) -> Tube {
+    tube(
+        "spiral-tube",
+        Curve::Spiral {
+            inner: 1.5,
+            pitch: 1.25,
+            turns,
+        },
+        rings,
+        segments,
+        0.5,
+    )
+}
+
+/// Small tubes (3,000 to 4,100 vertices) that the tests always run: the
+/// 10^3 straight tube has the same thin triangles as the large 10^4 one.
+pub fn small_tubes() -> Vec<Tube> {
+    vec![
+        straight_tube(100.0, 200, 16),
+        straight_tube(1000.0, 200, 16),
+        bent_tube(100.0, 200, 16),
+        helix_tube(120.0, 240, 16),
+        spiral_tube(5.0, 250, 16),
+    ]
+}
+
+/// Large tubes (32,002 to 36,002 vertices): aspect 10^4 and 10^3 straight,
+/// a U bend 10^3 long, a flat spiral of 16 turns (about 1150 diameters long).
+pub fn large_tubes() -> Vec<Tube> {
+    vec![
+        straight_tube(10000.0, 2000, 16),
+        straight_tube(1000.0, 2000, 16),
+        bent_tube(1000.0, 2000, 16),
+        spiral_tube(16.0, 2250, 16),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -335,5 +642,150 @@ mod tests {
             let expect = if s.name.ends_with("inward") { -1 } else { 1 };
             assert_eq!(m.orientation(), expect, "{}", s.name);
         }
+    }
+
+    /// Every tube is a valid outward mesh with the expected counts, no two
+    /// vertices coincide, and distant parts of the tube stay apart: ring
+    /// centres more than 4 radii apart along the curve are at least 2.2 radii
+    /// apart in space (so the surfaces, 2 radii apart at contact, do not touch).
+    fn check_tube(t: &Tube) {
+        let s = &t.shape;
+        let (r, seg) = (t.rings as usize, t.segments as usize);
+        assert_eq!(s.positions.len(), r * seg + 2, "{}", s.name);
+        assert_eq!(s.triangles.len(), 2 * r * seg, "{}", s.name);
+        let m = Mesh::new(
+            s.positions.clone(),
+            s.triangles.clone(),
+            &ValidateOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", s.name));
+        assert_eq!(m.orientation(), 1, "{}", s.name);
+        assert_eq!(m.edge_count(), 3 * r * seg, "{}", s.name);
+        let mut keys: Vec<[u64; 3]> = s
+            .positions
+            .iter()
+            .map(|p| p.to_array().map(f64::to_bits))
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        assert_eq!(
+            keys.len(),
+            s.positions.len(),
+            "{}: duplicate vertices",
+            s.name
+        );
+        // ring centres (mean of the ring's vertices) and the rings' spacing
+        let centres: Vec<DVec3> = (0..r)
+            .map(|k| {
+                s.positions[1 + k * seg..1 + (k + 1) * seg]
+                    .iter()
+                    .sum::<DVec3>()
+                    / seg as f64
+            })
+            .collect();
+        let step = t.length / (r - 1) as f64;
+        for k in 0..r - 1 {
+            let d = (centres[k + 1] - centres[k]).length();
+            // chords of the bends are a little shorter than the arcs
+            assert!(
+                d <= 1.001 * step && d >= 0.98 * step,
+                "{}: ring {k} step {d} vs {step}",
+                s.name
+            );
+        }
+        let far = (4.0 * t.radius / step).ceil() as usize;
+        for a in 0..r {
+            for b in a + far..r {
+                let d = (centres[a] - centres[b]).length();
+                assert!(
+                    d >= 2.2 * t.radius,
+                    "{}: rings {a} and {b} are {d} apart (radius {})",
+                    s.name,
+                    t.radius
+                );
+            }
+        }
+        // every vertex at the radius from its ring centre
+        for k in 0..r {
+            for j in 0..seg {
+                let d = (s.positions[1 + k * seg + j] - centres[k]).length();
+                assert!(
+                    (d - t.radius).abs() <= 1e-9 * t.length.max(1.0),
+                    "{}",
+                    s.name
+                );
+            }
+        }
+        assert_eq!(t.ring_of(0), 0);
+        assert_eq!(t.ring_of((r * seg + 1) as u32), t.rings - 1);
+        assert_eq!(t.ring_of((1 + seg) as u32), 1);
+    }
+
+    #[test]
+    fn small_tubes_are_valid() {
+        let tubes = small_tubes();
+        let counts: Vec<(&str, usize)> = tubes
+            .iter()
+            .map(|t| (t.shape.name, t.shape.positions.len()))
+            .collect();
+        assert_eq!(
+            counts,
+            [
+                ("straight-tube-1e2", 3202),
+                ("straight-tube-1e3", 3202),
+                ("bent-tube", 3202),
+                ("helix-tube", 3842),
+                ("spiral-tube", 4002),
+            ]
+        );
+        for t in &tubes {
+            check_tube(t);
+        }
+        // the aspect is what the name says: length with caps over diameter
+        let t = &tubes[1];
+        let xs = t.shape.positions.iter().map(|p| p.x);
+        let len = xs.clone().fold(f64::MIN, f64::max) - xs.fold(f64::MAX, f64::min);
+        assert!((len - 1000.0).abs() < 1e-9, "{len}");
+    }
+
+    #[test]
+    fn large_tubes_are_valid() {
+        let tubes = large_tubes();
+        let counts: Vec<(&str, usize)> = tubes
+            .iter()
+            .map(|t| (t.shape.name, t.shape.positions.len()))
+            .collect();
+        assert_eq!(
+            counts,
+            [
+                ("straight-tube-1e4", 32002),
+                ("straight-tube-1e3", 32002),
+                ("bent-tube", 32002),
+                ("spiral-tube", 36002),
+            ]
+        );
+        for t in &tubes {
+            check_tube(t);
+        }
+    }
+
+    #[test]
+    fn spiral_is_flat_and_tight() {
+        let t = spiral_tube(5.0, 250, 16);
+        let zmax = t
+            .shape
+            .positions
+            .iter()
+            .map(|p| p.z.abs())
+            .fold(0.0, f64::max);
+        assert!((zmax - 0.5).abs() < 1e-12, "{zmax}");
+        // a point and the point one turn further out are 1.25 apart (radially)
+        let c = Curve::Spiral {
+            inner: 1.5,
+            pitch: 1.25,
+            turns: 5.0,
+        };
+        let d = (c.point(0.4) - c.point(0.6)).length();
+        assert!((d - 1.25).abs() < 1e-12, "{d}");
     }
 }
