@@ -1,0 +1,247 @@
+//! Long thin tubes (`spherize::shapes::small_tubes`, `large_tubes`): for
+//! each energy, the map must be returned, certified, and must spread the
+//! tube's length along the sphere instead of crushing it.
+//!
+//! # The criterion: no slice of the tube is crushed
+//!
+//! The tube is cut into 10 slices of equal numbers of rings (equal lengths
+//! of the centre curve; a face belongs to the slice of the lower ring it
+//! touches, the cap fans to the end slices). For each slice, its share of
+//! the input area (A_in(slice) / A_in) and its share of the sphere (the
+//! spherical area of its image triangles over 4 pi, so the shares sum to 1
+//! for a bijective map) are compared: the test requires
+//!
+//!     sphere share >= bound * input share        for every slice,
+//!
+//! with `bound` = 1/4 for the balanced energy, 1/3 for the authalic one and
+//! 1/10 for the conformal one (see [`bound`]).
+//!
+//! Why this separates good maps from crushed ones: a map that keeps area
+//! within a factor of a few (what an area-aware energy aims at) gives every
+//! slice about its input share, 0.1 of the sphere, and passes with a margin
+//! of 2x to 4x. A map that crushes the tube sends the ends (or the middle)
+//! to nearly all of the sphere and squeezes the remaining slices into bands
+//! whose share decays with the distance along the tube, typically
+//! exponentially (a conformal map of a cylinder of length L and radius r
+//! gives the slice at distance s from the middle a share ~ exp(-2 s / r));
+//! on these tubes (100 to 10^4 diameters) those slices have shares of 10^-3
+//! and far below, hundreds to millions of times below the bound. The slices
+//! are coarse (a tenth of the length each) so that a map may still shift
+//! area between neighbouring rings; what it may not do is give a tenth of
+//! the tube a negligible part of the sphere.
+//!
+//! The conformal energy is a special case: an exactly conformal map of such
+//! a tube is the crushed map above (no bijective map in floating point can
+//! even represent it at 10^3 diameters). Its bound, 1/10, only asks that
+//! the optimizer, forced away from exact conformality, spread the tube
+//! rather than leave it where angles alone would put it.
+//!
+//! The small tubes (3,202 to 4,002 vertices) always run; the large ones
+//! (32,002 and 36,002 vertices, 10^3 and 10^4 diameters) are `#[ignore]`d
+//! (run them with `cargo test --release --test tubes -- --ignored`).
+//! Every run prints its status, time and the shares (`--nocapture`).
+
+use std::time::Instant;
+
+use glam::DVec3;
+use spherize::shapes::{self, Tube};
+use spherize::visibility::spherical_area;
+use spherize::{Energy, Options, Progress, spherize};
+
+const SLICES: usize = 10;
+
+/// The least ratio of sphere share to input share that a slice may have.
+fn bound(energy: Energy) -> f64 {
+    match energy {
+        Energy::Balanced => 1.0 / 4.0,
+        Energy::Authalic => 1.0 / 3.0,
+        Energy::Conformal => 1.0 / 10.0,
+    }
+}
+
+/// Each slice's share of the input area and of the sphere.
+fn shares(t: &Tube, sphere: &[DVec3]) -> ([f64; SLICES], [f64; SLICES]) {
+    let s = &t.shape;
+    let (mut input, mut image) = ([0.0; SLICES], [0.0; SLICES]);
+    for tri in &s.triangles {
+        let ring = tri.iter().map(|&v| t.ring_of(v)).min().unwrap() as usize;
+        let slice = ring * SLICES / t.rings as usize;
+        let [a, b, c] = tri.map(|v| s.positions[v as usize]);
+        input[slice] += 0.5 * (b - a).cross(c - a).length();
+        let [p, q, r] = tri.map(|v| sphere[v as usize]);
+        image[slice] += spherical_area(p, q, r);
+    }
+    let (ti, ts): (f64, f64) = (input.iter().sum(), image.iter().sum());
+    (input.map(|x| x / ti), image.map(|x| x / ts))
+}
+
+fn fmt(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.3e}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn run(t: &Tube, energy: Energy) {
+    let s = &t.shape;
+    let label = format!(
+        "{} ({} vertices, {:.0} diameters) {}",
+        s.name,
+        s.positions.len(),
+        (t.length + 2.0 * t.radius) / (2.0 * t.radius),
+        energy.name()
+    );
+    let opts = Options {
+        energy,
+        ..Options::default()
+    };
+    let start = Instant::now();
+    let r = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none());
+    let secs = start.elapsed().as_secs_f64();
+    let out = match r {
+        Ok(o) => o,
+        Err(e) => panic!("{label}: failed after {secs:.2} s: {e}"),
+    };
+    let rep = &out.report;
+    assert_eq!(out.sphere.len(), s.positions.len(), "{label}");
+    assert_eq!(rep.flipped_faces, 0, "{label}: flipped faces");
+    assert_eq!(rep.degenerate_faces, 0, "{label}: degenerate faces");
+    let (input, image) = shares(t, &out.sphere);
+    let ratios: Vec<f64> = image.iter().zip(&input).map(|(s, i)| s / i).collect();
+    let worst = ratios.iter().cloned().fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "{label}: certified in {secs:.2} s, D_A {:.4}, D_S {:.3e}\n  input shares  {}\n  sphere shares {}\n  ratios        {}\n  least ratio {worst:.3e}, bound {:.3}",
+        rep.angle_distortion_mean,
+        rep.area_distortion,
+        fmt(&input),
+        fmt(&image),
+        fmt(&ratios),
+        bound(energy)
+    );
+    assert!(
+        worst >= bound(energy),
+        "{label}: the tube is crushed: least slice ratio (sphere share / input share) {worst:.3e} < {:.3}\n  input shares  {}\n  sphere shares {}",
+        bound(energy),
+        fmt(&input),
+        fmt(&image)
+    );
+}
+
+fn small(name: &str) -> Tube {
+    pick(shapes::small_tubes(), name)
+}
+
+fn large(name: &str) -> Tube {
+    pick(shapes::large_tubes(), name)
+}
+
+fn pick(list: Vec<Tube>, name: &str) -> Tube {
+    list.into_iter()
+        .find(|t| t.shape.name == name)
+        .unwrap_or_else(|| panic!("no tube {name}"))
+}
+
+macro_rules! tube_tests {
+    ($($(#[$attr:meta])* $test:ident: $make:ident($name:literal), $energy:ident;)*) => {
+        $(
+            #[test]
+            $(#[$attr])*
+            fn $test() {
+                run(&$make($name), Energy::$energy);
+            }
+        )*
+    };
+}
+
+tube_tests! {
+    straight_1e2_balanced: small("straight-tube-1e2"), Balanced;
+    straight_1e2_conformal: small("straight-tube-1e2"), Conformal;
+    straight_1e2_authalic: small("straight-tube-1e2"), Authalic;
+    straight_1e3_small_balanced: small("straight-tube-1e3"), Balanced;
+    straight_1e3_small_conformal: small("straight-tube-1e3"), Conformal;
+    straight_1e3_small_authalic: small("straight-tube-1e3"), Authalic;
+    bent_small_balanced: small("bent-tube"), Balanced;
+    bent_small_conformal: small("bent-tube"), Conformal;
+    bent_small_authalic: small("bent-tube"), Authalic;
+    helix_small_balanced: small("helix-tube"), Balanced;
+    helix_small_conformal: small("helix-tube"), Conformal;
+    helix_small_authalic: small("helix-tube"), Authalic;
+    spiral_small_balanced: small("spiral-tube"), Balanced;
+    spiral_small_conformal: small("spiral-tube"), Conformal;
+    spiral_small_authalic: small("spiral-tube"), Authalic;
+
+    #[ignore = "32,002 vertices; run with --ignored"]
+    straight_1e4_balanced: large("straight-tube-1e4"), Balanced;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    straight_1e4_conformal: large("straight-tube-1e4"), Conformal;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    straight_1e4_authalic: large("straight-tube-1e4"), Authalic;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    straight_1e3_balanced: large("straight-tube-1e3"), Balanced;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    straight_1e3_conformal: large("straight-tube-1e3"), Conformal;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    straight_1e3_authalic: large("straight-tube-1e3"), Authalic;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    bent_balanced: large("bent-tube"), Balanced;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    bent_conformal: large("bent-tube"), Conformal;
+    #[ignore = "32,002 vertices; run with --ignored"]
+    bent_authalic: large("bent-tube"), Authalic;
+    #[ignore = "36,002 vertices; run with --ignored"]
+    spiral_balanced: large("spiral-tube"), Balanced;
+    #[ignore = "36,002 vertices; run with --ignored"]
+    spiral_conformal: large("spiral-tube"), Conformal;
+    #[ignore = "36,002 vertices; run with --ignored"]
+    spiral_authalic: large("spiral-tube"), Authalic;
+}
+
+/// The criterion itself, on maps made by hand: a map that spreads the
+/// length evenly passes, one that squeezes the middle of the tube fails.
+#[test]
+fn criterion_separates_spread_from_crushed() {
+    let t = shapes::straight_tube(100.0, 200, 16);
+    // the tube's own x along its length, to a latitude
+    let xs: Vec<f64> = t.shape.positions.iter().map(|p| p.x).collect();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    let map = |z_of: &dyn Fn(f64) -> f64| -> Vec<DVec3> {
+        t.shape
+            .positions
+            .iter()
+            .map(|p| {
+                let z = z_of((p.x - lo) / (hi - lo)).clamp(-1.0, 1.0);
+                let rho = (1.0 - z * z).sqrt();
+                let (y, w) = (p.y, p.z);
+                let l = (y * y + w * w).sqrt();
+                if l == 0.0 {
+                    DVec3::new(0.0, 0.0, z.signum())
+                } else {
+                    DVec3::new(rho * y / l, rho * w / l, z)
+                }
+            })
+            .collect()
+    };
+    // Archimedes: z linear in length is exactly area-preserving on the sides
+    let spread = map(&|u| 2.0 * u - 1.0);
+    let (input, image) = shares(&t, &spread);
+    let worst = image
+        .iter()
+        .zip(&input)
+        .map(|(s, i)| s / i)
+        .fold(f64::INFINITY, f64::min);
+    assert!(worst > 0.9, "even map: {worst}");
+    // conformal-like: z = tanh of the length, the middle squeezed to the equator
+    let crushed = map(&|u| (20.0 * (u - 0.5)).tanh());
+    let (input, image) = shares(&t, &crushed);
+    let worst = image
+        .iter()
+        .zip(&input)
+        .map(|(s, i)| s / i)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        worst < 0.1 * bound(Energy::Conformal),
+        "crushed map: {worst}"
+    );
+}
