@@ -23,17 +23,18 @@
 //!   NEGATIVE against the origin.
 //! - Measurable faces: a face whose original triangle and whose sphere
 //!   triangle both have a nonzero area and three nonzero angles (in floating
-//!   point). Angle terms, the angle error, the log area ratio and the
-//!   conformal distortion are taken over the measurable faces only, because
-//!   they are undefined (a division by a zero angle, a zero area or a zero
-//!   singular value) on the others. The other faces still enter `area`
-//!   (eq. 6, always finite) and are the ones that `degenerate` counts (a
-//!   zero-area sphere triangle has its corners collinear, hence coplanar
-//!   with the origin, up to rounding).
+//!   point). Angle terms, the angle error, the log area ratio, the area
+//!   ratio, the conformal distortion and the stretch are taken over the
+//!   measurable faces only, because they are undefined (a division by a zero
+//!   angle, a zero area or a zero singular value) on the others. The other
+//!   faces still enter `area` (eq. 6, always finite) and are the ones that
+//!   `degenerate` counts (a zero-area sphere triangle has its corners
+//!   collinear, hence coplanar with the origin, up to rounding).
 //! - NaN appears in exactly two documented cases, never silently: a mean or
 //!   standard deviation over zero measurable faces (`angle_mean`,
-//!   `log_area_*`, `angle_error_mean_deg`, `conformal_*`), and `area` and
-//!   `log_area_*` when a total area (original or sphere) is zero.
+//!   `log_area_*`, `area_ratio_std`, `angle_error_mean_deg`, `conformal_*`,
+//!   `stretch_efficiency`), and `area`, `log_area_*`, `area_ratio_std` and
+//!   `stretch_efficiency` when a total area (original or sphere) is zero.
 
 use glam::DVec3;
 
@@ -96,6 +97,24 @@ pub struct Distortion {
     /// weighted by the ORIGINAL face area, over measurable faces; NaN when M = 0.
     pub conformal_mean: f64,
     pub conformal_max: f64,
+    /// L2 stretch efficiency 1 / L2^2 (Sander et al. 2001, as Praun and Hoppe 2003
+    /// print it), in (0, 1]: 1 exactly for a map that is an isometry up to one global scale.
+    /// Each measurable face's linear map J goes the other way, from the sphere triangle (the
+    /// parameter domain) to the original one; its L2 stretch squared is
+    /// (sigma_1^2 + sigma_2^2) / 2 = |J|_F^2 / 2, with
+    /// |J|_F^2 = sum_i cot(theta_i^S) |e_i^M|^2 / (2 A_S) (theta_i^S the corner angles of
+    /// the sphere triangle, e_i^M the original edge opposite corner i). Then
+    /// L2^2 = (sum A_M L2(f)^2 / sum A_M) * (sum A_S / sum A_M), every sum over the M
+    /// measurable faces: the second factor makes it independent of the scales of both
+    /// meshes, and L2^2 >= 1 (Cauchy-Schwarz), so rounding alone can push 1 / L2^2 above 1,
+    /// by a few ulps; it is clamped to 1. NaN when M = 0 or a total area is zero.
+    pub stretch_efficiency: f64,
+    /// Population standard deviation of the normalized area ratio
+    /// r = (A_S / A_S,total) / (A_M / A_M,total) over the M measurable faces, unweighted
+    /// (like `log_area_std`, without the logarithm; the totals are over all T faces).
+    /// 0 for a map that scales every face by the same factor. NaN when M = 0 or a total
+    /// area is zero.
+    pub area_ratio_std: f64,
 }
 
 /// Measures the map `original[v] -> sphere[v]` on `tris` (the input's
@@ -231,6 +250,25 @@ pub fn conformal_distortion(
     if lo > 0.0 { Some(hi / lo) } else { None }
 }
 
+/// Sander's L2 stretch squared, (sigma_1^2 + sigma_2^2) / 2 = |J|_F^2 / 2, of the linear
+/// map J from the triangle (p, q, r) (the parameter domain) to the triangle (a, b, c):
+/// |J|_F^2 = sum_i cot(theta_i) |e_i|^2 / (2 A), theta_i the angle of (p, q, r) at corner i,
+/// e_i the edge of (a, b, c) opposite corner i, A the area of (p, q, r). With
+/// cot(theta_i) = (u_i . v_i) / (2 A) for the edges u_i, v_i leaving corner i:
+/// |J|_F^2 = sum_i (u_i . v_i) |e_i|^2 / (2 A)^2. Infinite or NaN when (p, q, r) has zero area.
+pub fn stretch_squared(a: DVec3, b: DVec3, c: DVec3, p: DVec3, q: DVec3, r: DVec3) -> f64 {
+    let twice_area = (q - p).cross(r - p).length();
+    let dots = [(q - p).dot(r - p), (r - q).dot(p - q), (p - r).dot(q - r)];
+    let opposite = [
+        (c - b).length_squared(),
+        (a - c).length_squared(),
+        (b - a).length_squared(),
+    ];
+    let frobenius = (dots[0] * opposite[0] + dots[1] * opposite[1] + dots[2] * opposite[2])
+        / (twice_area * twice_area);
+    frobenius / 2.0
+}
+
 fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> Distortion {
     let s = orientation(original, tris);
     let mut d = Distortion::default();
@@ -259,8 +297,11 @@ fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) ->
     let mut conformal_weighted = 0.0;
     let mut conformal_max: f64 = 0.0;
     let mut angle_err = 0.0;
-    // Welford over log area ratios.
+    // Welford over log area ratios and over area ratios.
     let (mut lm, mut l2) = (0.0f64, 0.0f64);
+    let (mut rm, mut r2) = (0.0f64, 0.0f64);
+    // Stretch: sum of A_M * L2(f)^2, and both areas, over measurable faces.
+    let (mut stretch_weighted, mut stretch_m, mut stretch_s) = (0.0f64, 0.0f64, 0.0f64);
     let mut area_sum = 0.0;
 
     for (f, t) in tris.iter().enumerate() {
@@ -298,11 +339,18 @@ fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) ->
         weight_sum += area_m[f];
         conformal_weighted += area_m[f] * k;
         conformal_max = conformal_max.max(k);
+        stretch_weighted += area_m[f] * stretch_squared(a, b, c, p, q, r);
+        stretch_m += area_m[f];
+        stretch_s += area_s[f];
         if totals_ok {
-            let x = ((area_s[f] / total_s) / (area_m[f] / total_m)).ln();
+            let ratio = (area_s[f] / total_s) / (area_m[f] / total_m);
+            let x = ratio.ln();
             let delta = x - lm;
             lm += delta / measurable as f64;
             l2 += delta * (x - lm);
+            let delta = ratio - rm;
+            rm += delta / measurable as f64;
+            r2 += delta * (ratio - rm);
         }
     }
 
@@ -317,10 +365,15 @@ fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) ->
         d.area = area_sum;
         d.log_area_mean = nan_if_empty(lm);
         d.log_area_std = nan_if_empty((l2 / m).max(0.0).sqrt());
+        d.area_ratio_std = nan_if_empty((r2 / m).max(0.0).sqrt());
+        let l2_squared = (stretch_weighted / stretch_m) * (stretch_s / stretch_m);
+        d.stretch_efficiency = nan_if_empty((1.0 / l2_squared).min(1.0));
     } else {
         d.area = f64::NAN;
         d.log_area_mean = f64::NAN;
         d.log_area_std = f64::NAN;
+        d.area_ratio_std = f64::NAN;
+        d.stretch_efficiency = f64::NAN;
     }
     d
 }
@@ -351,7 +404,85 @@ mod tests {
             );
             assert!(d.angle_error_mean_deg < 1e-10);
             assert!(close(d.conformal_mean, 1.0, 1e-12) && close(d.conformal_max, 1.0, 1e-12));
+            assert!(
+                d.stretch_efficiency <= 1.0 && close(d.stretch_efficiency, 1.0, 1e-12),
+                "{d:?}"
+            );
+            assert!(d.area_ratio_std < 1e-12, "{d:?}");
         }
+        // A similarity onto a sphere of another radius, rotated: still 1 and 0.
+        let rot = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+        let sphere: Vec<DVec3> = p.iter().map(|&x| 0.25 * (rot * x)).collect();
+        let d = measure(&p, &sphere, &t);
+        assert!(
+            close(d.stretch_efficiency, 1.0, 1e-12) && d.area_ratio_std < 1e-12,
+            "{d:?}"
+        );
+    }
+
+    /// The radial projection of a convex, non-spherical mesh (an icosphere pushed
+    /// halfway towards the cube around it) is not an isometry up to scale: its
+    /// efficiency is strictly below 1 and its area ratios vary, and both agree with
+    /// a direct evaluation through each face's 2x2 Jacobian.
+    #[test]
+    fn radial_projection_of_a_convex_mesh_against_singular_values() {
+        let (p, t) = shapes::icosphere(2);
+        let original: Vec<DVec3> = p
+            .iter()
+            .map(|x| {
+                let cube = *x / x.abs().max_element();
+                0.5 * (cube + *x)
+            })
+            .collect();
+        let sphere: Vec<DVec3> = original.iter().map(|x| x.normalize()).collect();
+        let d = measure(&original, &sphere, &t);
+        let (mut num, mut sum_m, mut sum_s) = (0.0, 0.0, 0.0);
+        let mut ratios = Vec::new();
+        let total_m: f64 = t
+            .iter()
+            .map(|f| {
+                let [a, b, c] = f.map(|v| original[v as usize]);
+                area(a, b, c)
+            })
+            .sum();
+        let total_s: f64 = t
+            .iter()
+            .map(|f| {
+                let [a, b, c] = f.map(|v| sphere[v as usize]);
+                area(a, b, c)
+            })
+            .sum();
+        for f in &t {
+            let [a, b, c] = f.map(|v| original[v as usize]);
+            let [x, y, z] = f.map(|v| sphere[v as usize]);
+            // J from the sphere triangle to the original one, in frames of both planes:
+            // J = P Q^-1 with P, Q the upper-triangular edge matrices of `frame`.
+            let (pl, pex, pey) = frame(a, b, c).unwrap();
+            let (ql, qex, qey) = frame(x, y, z).unwrap();
+            let j00 = pl / ql;
+            let j01 = (pex - pl * qex / ql) / qey;
+            let j11 = pey / qey;
+            let am = area(a, b, c);
+            num += am * (j00 * j00 + j01 * j01 + j11 * j11) / 2.0;
+            sum_m += am;
+            sum_s += area(x, y, z);
+            ratios.push((area(x, y, z) / total_s) / (am / total_m));
+        }
+        let efficiency = 1.0 / ((num / sum_m) * (sum_s / sum_m));
+        assert!(
+            close(d.stretch_efficiency, efficiency, 1e-12),
+            "{} vs {efficiency}",
+            d.stretch_efficiency
+        );
+        assert!(efficiency < 0.99 && efficiency > 0.5, "{efficiency}");
+        let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+        let std =
+            (ratios.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / ratios.len() as f64).sqrt();
+        assert!(
+            close(d.area_ratio_std, std, 1e-10) && std > 0.05,
+            "{} vs {std}",
+            d.area_ratio_std
+        );
     }
 
     #[test]
@@ -425,7 +556,40 @@ mod tests {
             );
             assert!(close(d.conformal_max, k, 1e-12));
             assert_eq!((d.flipped, d.degenerate, d.covering_degree), (0, 0, 1));
+            // Stretch, by hand: the sphere face is equilateral with side sqrt 2
+            // (angles pi/3, cot = 1/sqrt 3, A_S = sqrt 3 / 2); the original edges opposite
+            // its corners (1,0,0), (0,1,0), (0,0,1) have squared lengths 2, l^2 + 1, l^2 + 1.
+            // |J|_F^2 = (1/sqrt 3)(2 + 2 (l^2 + 1)) / sqrt 3 = (2 l^2 + 4) / 3, so
+            // L2(f)^2 = (l^2 + 2) / 3 on every face; A_M = sqrt(1 + 2 l^2) / 2, hence
+            // L2^2 = (l^2 + 2) / 3 * sqrt 3 / sqrt(1 + 2 l^2).
+            let l2 = (l * l + 2.0) / 3.0 * 3f64.sqrt() / (1.0 + 2.0 * l * l).sqrt();
+            assert!(
+                close(d.stretch_efficiency, 1.0 / l2, 1e-12),
+                "{} vs {}",
+                d.stretch_efficiency,
+                1.0 / l2
+            );
+            let [a, b, c] = tris[0].map(|v| stretched[v as usize]);
+            let [p, q, r] = tris[0].map(|v| unit[v as usize]);
+            assert!(close(
+                stretch_squared(a, b, c, p, q, r),
+                (l * l + 2.0) / 3.0,
+                1e-12
+            ));
+            // every face is the same: the area ratio does not vary
+            assert!(d.area_ratio_std < 1e-14, "{}", d.area_ratio_std);
         }
+        // l = 3 as a number: efficiency sqrt 3 sqrt 19 / 11 = sqrt 57 / 11
+        let stretched: Vec<DVec3> = unit
+            .iter()
+            .map(|p| DVec3::new(3.0 * p.x, p.y, p.z))
+            .collect();
+        let d = measure(&stretched, &unit, &tris);
+        assert!(
+            close(d.stretch_efficiency, 0.686_348_585_024_613_6, 1e-12),
+            "{}",
+            d.stretch_efficiency
+        );
     }
 
     /// An ellipsoid diag(l, 1, 1) of an icosphere mapped back onto the
@@ -470,11 +634,35 @@ mod tests {
             kmax > 2.4 && kmax <= l,
             "a face containing the x direction is stretched by ~l"
         );
+        let logs_s = logs.clone();
         let logs: Vec<f64> = logs.iter().map(|s| (s * tm / ts).ln()).collect();
         let mean = logs.iter().sum::<f64>() / logs.len() as f64;
         let std = (logs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / logs.len() as f64).sqrt();
         assert!(close(d.log_area_mean, mean, 1e-10) && close(d.log_area_std, std, 1e-10));
         assert!(d.log_area_std > 0.1);
+        // The map from the sphere back to the ellipsoid has singular values 1 and 1 / s:
+        // L2(f)^2 = (1 + 1 / s^2) / 2, and the area ratios are s * tm / ts.
+        let mut stretch = 0.0;
+        for (f, s) in t.iter().zip(&logs_s) {
+            let [a, b, c] = f.map(|v| ell[v as usize]);
+            stretch += area(a, b, c) * (1.0 + 1.0 / (s * s)) / 2.0;
+        }
+        let efficiency = 1.0 / ((stretch / tm) * (ts / tm));
+        assert!(
+            close(d.stretch_efficiency, efficiency, 1e-12),
+            "{} vs {efficiency}",
+            d.stretch_efficiency
+        );
+        assert!(efficiency < 0.9, "{efficiency}");
+        let ratios: Vec<f64> = logs_s.iter().map(|s| s * tm / ts).collect();
+        let rmean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+        let rstd =
+            (ratios.iter().map(|x| (x - rmean).powi(2)).sum::<f64>() / ratios.len() as f64).sqrt();
+        assert!(
+            close(d.area_ratio_std, rstd, 1e-10) && rstd > 0.1,
+            "{} vs {rstd}",
+            d.area_ratio_std
+        );
         assert_eq!((d.flipped, d.degenerate, d.covering_degree), (0, 0, 1));
     }
 
@@ -536,9 +724,15 @@ mod tests {
             d.angle_error_mean_deg,
             d.conformal_mean,
             d.conformal_max,
+            d.stretch_efficiency,
+            d.area_ratio_std,
         ] {
             assert!(x.is_finite(), "{d:?}");
         }
+        assert!(
+            d.stretch_efficiency > 0.0 && d.stretch_efficiency < 1.0,
+            "{d:?}"
+        );
         // everything collapsed: documented NaNs, counts exact
         let all = vec![DVec3::X; p.len()];
         let d = measure(&p, &all, &t);
@@ -547,7 +741,27 @@ mod tests {
             (t.len() as u64, 0, 0)
         );
         assert!(d.angle_mean.is_nan() && d.area.is_nan() && d.conformal_max.is_nan());
+        assert!(
+            d.stretch_efficiency.is_nan() && d.area_ratio_std.is_nan(),
+            "{d:?}"
+        );
         assert_eq!(d.angle_sum, 0.0);
+        // the original collapsed (total original area 0): no face measurable either
+        let d = measure(&all, &p, &t);
+        assert!(
+            d.stretch_efficiency.is_nan() && d.area_ratio_std.is_nan(),
+            "{d:?}"
+        );
+        assert!(d.log_area_std.is_nan() && d.area.is_nan());
+        // every image on one line: every sphere triangle has zero area, M = 0
+        let line: Vec<DVec3> = (0..p.len())
+            .map(|i| DVec3::new(i as f64, 0.0, 0.0))
+            .collect();
+        let d = measure(&p, &line, &t);
+        assert!(
+            d.stretch_efficiency.is_nan() && d.area_ratio_std.is_nan(),
+            "{d:?}"
+        );
     }
 
     #[test]
