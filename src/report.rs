@@ -36,7 +36,9 @@ pub struct Report {
     pub invisible_faces_after_flatten: u64,
     /// Vertex splits replayed in step 5.
     pub splits: u64,
-    /// Moves accepted by the validity-guarded relaxation.
+    /// Moves accepted by the optimizer (`crate::optimize`) in its final phase on the full
+    /// mesh. (The name is that of the relaxation the optimizer replaced, kept for source
+    /// and ABI stability, like `Stage::Relax`.)
     pub relax_moves: u64,
     pub path: Path,
     // geometry of step 2, relative to the bounding-box diagonal
@@ -56,9 +58,25 @@ pub struct Report {
     pub time_flatten: f64,
     pub time_project: f64,
     pub time_reinsert: f64,
+    /// Seconds in the optimizer's final phase on the full mesh (the name is the old
+    /// relaxation's, kept for stability).
     pub time_relax: f64,
     pub time_certify: f64,
     pub time_total: f64,
+    // added after the first release (appended to the C struct in this order)
+    /// [`Distortion::stretch_efficiency`] of the final map.
+    pub stretch_efficiency: f64,
+    /// [`Distortion::area_ratio_std`] of the final map.
+    pub area_ratio_std: f64,
+    /// [`Distortion::log_area_std`] of the final map.
+    pub log_area_std: f64,
+    /// The weight of area against angles that the optimizer used, in [0, 1]
+    /// ([`crate::Options::effective_area_weight`]); 0 when no optimizer ran.
+    pub area_weight: f64,
+    /// Levels of step 5 (reinsertion) at which the optimizer ran.
+    pub optimize_levels: u64,
+    /// Iterations of the optimizer's final, global phase on the full mesh.
+    pub optimize_iterations: u64,
 }
 
 impl Report {
@@ -69,5 +87,43 @@ impl Report {
         self.area_distortion = d.area;
         self.flipped_faces = d.flipped;
         self.degenerate_faces = d.degenerate;
+        self.stretch_efficiency = d.stretch_efficiency;
+        self.area_ratio_std = d.area_ratio_std;
+        self.log_area_std = d.log_area_std;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_distortion_copies_every_distortion_field_of_the_report() {
+        let d = Distortion {
+            angle_sum: 1.0,
+            angle_mean: 2.0,
+            area: 3.0,
+            flipped: 4,
+            degenerate: 5,
+            log_area_std: 6.0,
+            stretch_efficiency: 0.7,
+            area_ratio_std: 8.0,
+            ..Distortion::default()
+        };
+        let mut r = Report::default();
+        r.set_distortion(&d);
+        assert_eq!(
+            (
+                r.angle_distortion_sum,
+                r.angle_distortion_mean,
+                r.area_distortion
+            ),
+            (1.0, 2.0, 3.0)
+        );
+        assert_eq!((r.flipped_faces, r.degenerate_faces), (4, 5));
+        assert_eq!(
+            (r.log_area_std, r.stretch_efficiency, r.area_ratio_std),
+            (6.0, 0.7, 8.0)
+        );
     }
 }
