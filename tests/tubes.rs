@@ -36,10 +36,13 @@
 //! the optimizer, forced away from exact conformality, spread the tube
 //! rather than leave it where angles alone would put it.
 //!
-//! The small tubes (3,202 to 4,002 vertices) always run; the large ones
-//! (32,002 and 36,002 vertices, 10^3 and 10^4 diameters) are `#[ignore]`d
-//! (run them with `cargo test --release --test tubes -- --ignored`).
-//! Every run prints its status, time and the shares (`--nocapture`).
+//! Every tube runs by default: the small ones (3,202 to 4,002 vertices) and
+//! the large ones (32,002 and 36,002 vertices, 10^3 and 10^4 diameters),
+//! which took 1.5 to 7.3 s each on the code before the optimizer (release
+//! with debug assertions, as `scripts/test.sh` builds; they failed fast). If
+//! a slower optimizer makes a large one take more than ~20 s, give it
+//! `#[ignore = "..."]` in the list below (the macro passes attributes
+//! through). Every run prints its status, time and shares (`--nocapture`).
 
 use std::time::Instant;
 
@@ -170,29 +173,17 @@ tube_tests! {
     spiral_small_conformal: small("spiral-tube"), Conformal;
     spiral_small_authalic: small("spiral-tube"), Authalic;
 
-    #[ignore = "32,002 vertices; run with --ignored"]
     straight_1e4_balanced: large("straight-tube-1e4"), Balanced;
-    #[ignore = "32,002 vertices; run with --ignored"]
     straight_1e4_conformal: large("straight-tube-1e4"), Conformal;
-    #[ignore = "32,002 vertices; run with --ignored"]
     straight_1e4_authalic: large("straight-tube-1e4"), Authalic;
-    #[ignore = "32,002 vertices; run with --ignored"]
     straight_1e3_balanced: large("straight-tube-1e3"), Balanced;
-    #[ignore = "32,002 vertices; run with --ignored"]
     straight_1e3_conformal: large("straight-tube-1e3"), Conformal;
-    #[ignore = "32,002 vertices; run with --ignored"]
     straight_1e3_authalic: large("straight-tube-1e3"), Authalic;
-    #[ignore = "32,002 vertices; run with --ignored"]
     bent_balanced: large("bent-tube"), Balanced;
-    #[ignore = "32,002 vertices; run with --ignored"]
     bent_conformal: large("bent-tube"), Conformal;
-    #[ignore = "32,002 vertices; run with --ignored"]
     bent_authalic: large("bent-tube"), Authalic;
-    #[ignore = "36,002 vertices; run with --ignored"]
     spiral_balanced: large("spiral-tube"), Balanced;
-    #[ignore = "36,002 vertices; run with --ignored"]
     spiral_conformal: large("spiral-tube"), Conformal;
-    #[ignore = "36,002 vertices; run with --ignored"]
     spiral_authalic: large("spiral-tube"), Authalic;
 }
 
