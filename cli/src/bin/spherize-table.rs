@@ -1,6 +1,9 @@
 //! Table I, ours: runs every method (curvature, alexa, radial) on every mesh
-//! of `../shared/meshes/valid` and on the generated hard shapes, and writes
-//! `docs/results.md`.
+//! of `../shared/meshes/valid` and on the generated hard shapes; then the
+//! curvature method with each energy (balanced, conformal, authalic) on the
+//! real meshes, beside quoted reference figures (Praun and Hoppe's
+//! SphereParam as we measured it, Choi et al.'s spherical conformal map), and
+//! the pass/fail lines of the targets; and writes `docs/results.md`.
 //!
 //! ```text
 //! cargo run --release -p spherize-cli --bin spherize-table [-- --meshes DIR] [--out FILE] [--no-shapes] [--note TEXT]
@@ -11,20 +14,65 @@
 //! `docs/results.md` in the repository; `TEXT` is printed at the top (what
 //! the run is, for instance which pipeline stages were in place). Every number in the output comes
 //! from this run: the library's own pipeline (which certifies every map it
-//! returns) and `spherize::metrics::measure` on the result.
+//! returns) and `spherize::metrics::measure` on the result, except the
+//! reference figures of [`REFERENCES`], which are quoted constants and are
+//! labelled as such in the output.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use spherize::metrics::{Distortion, measure};
-use spherize::{Error, Mesh, Method, Options, Progress, Status, ValidateOptions, shapes};
+use spherize::{Energy, Error, Mesh, Method, Options, Progress, Status, ValidateOptions, shapes};
 
 const METHODS: [(Method, &str); 3] = [
     (Method::Curvature, "curvature"),
     (Method::Alexa, "alexa"),
     (Method::Radial, "radial"),
 ];
+
+const ENERGIES: [Energy; 3] = [Energy::Balanced, Energy::Conformal, Energy::Authalic];
+
+/// Reference figures, quoted (not measured by this command), per mesh stem:
+/// Praun and Hoppe's own SphereParam program as measured by us (log-area std,
+/// D_A mean), and the D_A mean of Choi et al.'s spherical conformal map (SCM)
+/// where it returns a valid map.
+struct Reference {
+    mesh: &'static str,
+    praun_hoppe_log_area_std: f64,
+    praun_hoppe_angle_mean: f64,
+    scm_angle_mean: Option<f64>,
+}
+
+const REFERENCES: [Reference; 8] = [
+    reference("blobby", 0.225, 0.073, Some(0.0025)),
+    reference("cactus", 0.639, 8.35, None),
+    reference("cheburashka", 0.465, 1.63, None),
+    reference("dino", 0.981, 13.7, None),
+    reference("fandisk", 0.187, 0.140, Some(0.0019)),
+    reference("homer", 0.574, 2.28, None),
+    reference("nefertiti", 0.313, 0.617, None),
+    reference("spot", 0.354, 0.723, Some(0.0072)),
+];
+
+const fn reference(mesh: &'static str, lstd: f64, da: f64, scm: Option<f64>) -> Reference {
+    Reference {
+        mesh,
+        praun_hoppe_log_area_std: lstd,
+        praun_hoppe_angle_mean: da,
+        scm_angle_mean: scm,
+    }
+}
+
+/// Targets: authalic log-area std at most this on every mesh.
+const AUTHALIC_LOG_AREA_STD: f64 = 0.15;
+/// Targets: conformal D_A mean at most this multiple of SCM's.
+const CONFORMAL_OVER_SCM: f64 = 2.0;
+
+fn reference_of(name: &str) -> Option<&'static Reference> {
+    let stem = name.split('.').next().unwrap_or(name);
+    REFERENCES.iter().find(|r| r.mesh == stem)
+}
 
 struct Run {
     result: Result<Distortion, Error>,
@@ -35,7 +83,22 @@ struct Row {
     name: String,
     vertices: usize,
     faces: usize,
+    /// One per entry of METHODS, default options.
     runs: Vec<Run>,
+    /// Real meshes only: the curvature method with each of ENERGIES (empty
+    /// for the generated shapes). The default energy's run is the curvature
+    /// run of `runs`, not repeated.
+    energies: Vec<Option<Run>>,
+}
+
+impl Row {
+    fn energy(&self, e: Energy) -> Option<&Run> {
+        let i = ENERGIES.iter().position(|&x| x == e)?;
+        match self.energies.get(i)? {
+            Some(r) => Some(r),
+            None => Some(&self.runs[0]),
+        }
+    }
 }
 
 fn main() {
@@ -65,13 +128,14 @@ fn main() {
         }
     }
 
-    let mut inputs: Vec<(String, spherize::Result<Mesh>)> = Vec::new();
+    // (name, mesh, whether it is a real mesh: the energies run on those)
+    let mut inputs: Vec<(String, spherize::Result<Mesh>, bool)> = Vec::new();
     let mut notes: Vec<String> = Vec::new();
     match real_meshes(&meshes_dir) {
         Ok(list) => {
             for (name, r) in list {
                 match r {
-                    Ok(mesh) => inputs.push((name, mesh)),
+                    Ok(mesh) => inputs.push((name, mesh, true)),
                     Err(msg) => {
                         eprintln!("spherize-table: {name}: {msg}");
                         notes.push(format!("{name}: {msg}"));
@@ -87,13 +151,13 @@ fn main() {
     if with_shapes {
         for s in shapes::hard_shapes() {
             let mesh = Mesh::new(s.positions, s.triangles, &ValidateOptions::default());
-            inputs.push((format!("{} (generated)", s.name), mesh));
+            inputs.push((format!("{} (generated)", s.name), mesh, false));
         }
     }
 
     let opts = Options::default();
     let mut rows = Vec::new();
-    for (name, mesh) in inputs {
+    for (name, mesh, real) in inputs {
         let mesh = match mesh {
             Ok(m) => m,
             Err(e) => {
@@ -105,10 +169,7 @@ fn main() {
         let mut runs = Vec::new();
         for (method, label) in METHODS {
             let o = Options { method, ..opts };
-            let t = Instant::now();
-            let r = spherize::spherize_mesh(&mesh, &o, &mut Progress::none());
-            let seconds = t.elapsed().as_secs_f64();
-            let result = r.map(|out| measure(mesh.positions(), &out.sphere, mesh.triangles()));
+            let Run { result, seconds } = timed(&mesh, &o);
             match &result {
                 Ok(d) => eprintln!(
                     "{name} {label}: valid, D_S {:.3e}, D_A {:.4}, {seconds:.2} s",
@@ -118,20 +179,59 @@ fn main() {
             }
             runs.push(Run { result, seconds });
         }
+        let mut energies = Vec::new();
+        if real {
+            for energy in ENERGIES {
+                if energy == opts.energy {
+                    energies.push(None); // the curvature run above
+                    continue;
+                }
+                let o = Options { energy, ..opts };
+                let run = timed(&mesh, &o);
+                match &run.result {
+                    Ok(d) => eprintln!(
+                        "{name} curvature {}: valid, log-area std {:.3}, D_A {:.4}, {:.2} s",
+                        energy.name(),
+                        d.log_area_std,
+                        d.angle_mean,
+                        run.seconds
+                    ),
+                    Err(e) => eprintln!(
+                        "{name} curvature {}: {e} ({:.2} s)",
+                        energy.name(),
+                        run.seconds
+                    ),
+                }
+                energies.push(Some(run));
+            }
+        }
         rows.push(Row {
             name,
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),
             runs,
+            energies,
         });
     }
 
     let md = render(&rows, &notes, &meshes_label, note.as_deref());
+    for line in target_lines(&rows) {
+        println!("{line}");
+    }
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).expect("create the output directory");
     }
     std::fs::write(&out, md).expect("write the results file");
     eprintln!("wrote {}", out.display());
+}
+
+/// One run of the library on `mesh`, timed, and the distortion of its map.
+fn timed(mesh: &Mesh, o: &Options) -> Run {
+    let t = Instant::now();
+    let r = spherize::spherize_mesh(mesh, o, &mut Progress::none());
+    let seconds = t.elapsed().as_secs_f64();
+    let result = r.map(|out| measure(mesh.positions(), &out.sphere, mesh.triangles()));
+    Run { result, seconds }
 }
 
 type Loaded = Result<spherize::Result<Mesh>, String>;
@@ -390,6 +490,115 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
         }
     }
 
+    // The energies, side by side, beside the quoted references.
+    let real: Vec<&Row> = rows.iter().filter(|r| !r.energies.is_empty()).collect();
+    let _ = writeln!(
+        s,
+        "\n## Energies of the curvature method, and reference figures\n"
+    );
+    if real.is_empty() {
+        let _ = writeln!(s, "No real mesh was read: the energies were not run.");
+    } else {
+        let _ = writeln!(
+            s,
+            "The curvature method with each energy (`Options::energy`; the area weight is \
+             the energy's: balanced {}, conformal {}, authalic {}), every other option default, \
+             on the real meshes. Columns marked † are **quoted reference figures, not measured by \
+             this command**: Praun and Hoppe's own SphereParam program as measured by us \
+             (log-area std / D_A mean), and the D_A mean of the spherical conformal map of \
+             Choi et al. (SCM) on the meshes where it is valid.\n",
+            Energy::Balanced.area_weight(),
+            Energy::Conformal.area_weight(),
+            Energy::Authalic.area_weight()
+        );
+        let _ = writeln!(
+            s,
+            "| mesh | V | log-area std balanced | conformal | authalic | Praun-Hoppe † | \
+             D_A balanced | conformal | authalic | Praun-Hoppe † | SCM † |"
+        );
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+        for r in &real {
+            let rf = reference_of(&r.name);
+            let _ = write!(s, "| {} | {} |", r.name, r.vertices);
+            for e in ENERGIES {
+                let _ = write!(
+                    s,
+                    " {} |",
+                    metric(r.energy(e), |d| format!("{:.3}", d.log_area_std))
+                );
+            }
+            let _ = write!(
+                s,
+                " {} |",
+                rf.map_or("–".into(), |x| format!(
+                    "{:.3}",
+                    x.praun_hoppe_log_area_std
+                ))
+            );
+            for e in ENERGIES {
+                let _ = write!(
+                    s,
+                    " {} |",
+                    metric(r.energy(e), |d| format!("{:.4}", d.angle_mean))
+                );
+            }
+            let _ = writeln!(
+                s,
+                " {} | {} |",
+                rf.map_or("–".into(), |x| format!("{}", x.praun_hoppe_angle_mean)),
+                rf.and_then(|x| x.scm_angle_mean)
+                    .map_or("–".into(), |v| format!("{v}"))
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nEvery metric of each energy's map (a cell \"–\" when the map was not returned; \
+             its status is in the certified column). Stretch efficiency is 1 / L2^2 (Sander's L2 \
+             stretch, as Praun and Hoppe print it; 1 for an isometry up to scale), area-ratio std \
+             the standard deviation of the normalized area ratio; see `src/metrics.rs`.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| mesh | energy | certified | log-area std | D_A mean | D_S | stretch eff. | area-ratio std | s |"
+        );
+        let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---:|---:|");
+        for r in &real {
+            for e in ENERGIES {
+                let Some(run) = r.energy(e) else { continue };
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+                    r.name,
+                    e.name(),
+                    if certified(run) {
+                        "yes".to_string()
+                    } else {
+                        format!("no ({})", status_cell(&run.result))
+                    },
+                    metric(Some(run), |d| format!("{:.3}", d.log_area_std)),
+                    metric(Some(run), |d| format!("{:.4}", d.angle_mean)),
+                    metric(Some(run), |d| format!("{:.3e}", d.area)),
+                    metric(Some(run), |d| small(d.stretch_efficiency)),
+                    metric(Some(run), |d| format!("{:.3}", d.area_ratio_std)),
+                    run.seconds
+                );
+            }
+        }
+        let _ = writeln!(s, "\n## Targets\n");
+        let _ = writeln!(
+            s,
+            "Balanced at or below Praun-Hoppe on both log-area std and D_A mean, per mesh; \
+             authalic log-area std at most {AUTHALIC_LOG_AREA_STD} per mesh; conformal D_A mean \
+             within {CONFORMAL_OVER_SCM}x of SCM on the meshes with an SCM figure. A map that is \
+             not returned fails its targets.\n"
+        );
+        let _ = writeln!(s, "```");
+        for line in target_lines(rows) {
+            let _ = writeln!(s, "{line}");
+        }
+        let _ = writeln!(s, "```");
+    }
+
     let _ = writeln!(s, "\n## Inputs and failures\n");
     let _ = writeln!(s, "Real meshes from `{meshes_dir}`.");
     for n in notes {
@@ -401,6 +610,138 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
                 let _ = writeln!(s, "- {} ({} faces), {label}: {e}", r.name, r.faces);
             }
         }
+        for (run, energy) in r.energies.iter().zip(ENERGIES) {
+            if let Some(Run { result: Err(e), .. }) = run {
+                let _ = writeln!(
+                    s,
+                    "- {} ({} faces), curvature {}: {e}",
+                    r.name,
+                    r.faces,
+                    energy.name()
+                );
+            }
+        }
     }
     s
+}
+
+/// Whether the run returned a map with no flipped or degenerate face (the
+/// pipeline certifies what it returns; this re-reads the measured counts).
+fn certified(run: &Run) -> bool {
+    matches!(&run.result, Ok(d) if d.flipped == 0 && d.degenerate == 0)
+}
+
+/// Three decimals, or three significant digits below 0.01 (stretch
+/// efficiencies of crushed maps are 1e-5 and less).
+fn small(x: f64) -> String {
+    if x.abs() < 0.01 && x != 0.0 {
+        format!("{x:.2e}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+/// A metric of a returned map, or "–".
+fn metric(run: Option<&Run>, f: impl Fn(&Distortion) -> String) -> String {
+    match run.map(|r| &r.result) {
+        Some(Ok(d)) => f(d),
+        _ => "–".into(),
+    }
+}
+
+/// The pass/fail line of every target on every mesh it applies to, then a summary.
+fn target_lines(rows: &[Row]) -> Vec<String> {
+    let real: Vec<&Row> = rows.iter().filter(|r| !r.energies.is_empty()).collect();
+    let (mut lines, mut passed, mut failed) = (Vec::new(), 0, 0);
+    let mut verdict = |ok: bool, text: String| {
+        if ok {
+            passed += 1;
+        } else {
+            failed += 1;
+        }
+        lines.push(format!("{} {text}", if ok { "PASS" } else { "FAIL" }));
+    };
+    // a returned, certified map of `e` on `r`, or why not
+    let map = |r: &Row, e: Energy| -> Result<Distortion, String> {
+        match r.energy(e) {
+            Some(run) if certified(run) => Ok(run.result.clone().unwrap()),
+            Some(run) => Err(format!("not certified ({})", status_cell(&run.result))),
+            None => Err("not run".into()),
+        }
+    };
+    for rf in &REFERENCES {
+        let target = "balanced <= Praun-Hoppe";
+        match real
+            .iter()
+            .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
+        {
+            None => verdict(
+                false,
+                format!("{target}, {}: mesh not among the inputs", rf.mesh),
+            ),
+            Some(r) => match map(r, Energy::Balanced) {
+                Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
+                Ok(d) => {
+                    let (a, b) = (
+                        d.log_area_std <= rf.praun_hoppe_log_area_std,
+                        d.angle_mean <= rf.praun_hoppe_angle_mean,
+                    );
+                    verdict(
+                        a && b,
+                        format!(
+                            "{target}, {}: log-area std {:.3} {} {}, D_A mean {:.4} {} {}",
+                            r.name,
+                            d.log_area_std,
+                            if a { "<=" } else { ">" },
+                            rf.praun_hoppe_log_area_std,
+                            d.angle_mean,
+                            if b { "<=" } else { ">" },
+                            rf.praun_hoppe_angle_mean
+                        ),
+                    );
+                }
+            },
+        }
+    }
+    for r in &real {
+        let target = format!("authalic log-area std <= {AUTHALIC_LOG_AREA_STD}");
+        match map(r, Energy::Authalic) {
+            Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
+            Ok(d) => verdict(
+                d.log_area_std <= AUTHALIC_LOG_AREA_STD,
+                format!("{target}, {}: {:.3}", r.name, d.log_area_std),
+            ),
+        }
+    }
+    for rf in REFERENCES.iter().filter(|x| x.scm_angle_mean.is_some()) {
+        let scm = rf.scm_angle_mean.unwrap();
+        let target = format!("conformal D_A mean <= {CONFORMAL_OVER_SCM} x SCM");
+        match real
+            .iter()
+            .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
+        {
+            None => verdict(
+                false,
+                format!("{target}, {}: mesh not among the inputs", rf.mesh),
+            ),
+            Some(r) => match map(r, Energy::Conformal) {
+                Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
+                Ok(d) => {
+                    let ok = d.angle_mean <= CONFORMAL_OVER_SCM * scm;
+                    verdict(
+                        ok,
+                        format!(
+                            "{target}, {}: {:.4} {} {:.4} (SCM {scm})",
+                            r.name,
+                            d.angle_mean,
+                            if ok { "<=" } else { ">" },
+                            CONFORMAL_OVER_SCM * scm
+                        ),
+                    );
+                }
+            },
+        }
+    }
+    lines.push(format!("targets: {passed} passed, {failed} failed"));
+    lines
 }
