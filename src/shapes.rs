@@ -1,6 +1,8 @@
 //! Generated test meshes: subdivided icosahedra deformed into hard,
-//! non-star-shaped forms, plus the smallest closed meshes. Tests that must
-//! always run (no `../shared`) use these; the CLI demo uses the starfish.
+//! non-star-shaped forms, plus the smallest closed meshes, and long thin
+//! capped tubes along a centre curve ([`tube`]: straight, bent, helix,
+//! spiral; [`small_tubes`], [`large_tubes`]). Tests that must always run
+//! (no `../shared`) use these; the CLI demo uses the starfish.
 //! Everything here is deterministic.
 
 use glam::DVec3;
