@@ -87,6 +87,9 @@ pub struct Options {
     /// local sweeps around crushed faces. Default 4; 0: no final phase (the
     /// levels of step 5 are still optimized).
     pub relax_sweeps: u32,
+    /// Threads of the optimizer (step 5 and after); 0: one per core. The
+    /// map is the same, bit for bit, for any number. Default 0.
+    pub threads: u32,
     /// Alexa baseline: maximum iterations. Default 10000.
     pub alexa_iterations: u32,
     /// Accept vertices used by no face (mapped to the radial projection of
@@ -106,6 +109,7 @@ impl Default for Options {
             energy: Energy::Balanced,
             area_weight: None,
             relax_sweeps: 4,
+            threads: 0,
             alexa_iterations: 10000,
             ignore_unreferenced: false,
         }

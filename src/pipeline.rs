@@ -29,7 +29,7 @@ use crate::options::{Method, Options};
 use crate::progress::{Progress, Stage};
 use crate::progressive::ProgressiveMesh;
 use crate::reinsert::reinsert;
-use crate::optimize::{OptimizeOptions, optimize};
+use crate::optimize::{OptimizeOptions, Threads, optimize};
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
 use crate::visibility::{covering_degree, fallback, invisible_faces, kernel_point, project};
@@ -258,6 +258,7 @@ fn curvature_method(
     report.time_project = t.elapsed().as_secs_f64();
 
     // Step 5.
+    let threads = Threads::new(opts.threads)?;
     let t = Instant::now();
     progress.report(Stage::Reinsert, 0.0)?;
     let stats = reinsert(
@@ -265,9 +266,12 @@ fn curvature_method(
         &mut positions,
         normalized,
         opts.effective_area_weight(),
+        &threads,
         progress,
     )?;
     report.splits = stats.splits;
+    report.optimize_levels = stats.levels;
+    report.area_weight = opts.effective_area_weight();
     report.time_reinsert = t.elapsed().as_secs_f64();
     debug_assert_eq!(pm.collapses().len(), 0);
 
@@ -283,9 +287,11 @@ fn curvature_method(
             iterations: opts.relax_sweeps,
             ..OptimizeOptions::default()
         },
+        &threads,
         progress,
     )?;
     report.relax_moves = ostats.moves;
+    report.optimize_iterations = ostats.iterations;
     report.time_relax = t.elapsed().as_secs_f64();
     Ok(positions)
 }

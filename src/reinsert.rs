@@ -78,7 +78,7 @@ use crate::predicates::orient_origin;
 use crate::progress::{Progress, Stage};
 use crate::progressive::{Collapse, ProgressiveMesh};
 use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
-use crate::optimize::{self, FaceRef, Weights, energy::reference_cots};
+use crate::optimize::{self, FaceRef, Threads, Weights, energy::reference_cots};
 
 /// Options of [`reinsert_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -204,13 +204,14 @@ pub fn reinsert(
     sphere: &mut [DVec3],
     reference: &[DVec3],
     area_weight: f64,
+    threads: &Threads,
     progress: &mut Progress,
 ) -> Result<ReinsertStats> {
     let opts = ReinsertOptions {
         area_weight,
         ..ReinsertOptions::default()
     };
-    reinsert_with(pm, sphere, reference, &opts, progress)
+    reinsert_with(pm, sphere, reference, &opts, threads, progress)
 }
 
 const NO_SKIP: [u32; 2] = [u32::MAX; 2];
@@ -240,6 +241,7 @@ pub fn reinsert_with(
     sphere: &mut [DVec3],
     reference: &[DVec3],
     opts: &ReinsertOptions,
+    threads: &Threads,
     progress: &mut Progress,
 ) -> Result<ReinsertStats> {
     let n = pm.vertex_count();
@@ -334,7 +336,7 @@ pub fn reinsert_with(
                 return Err(label(e, stats.splits));
             }
             pm.collapse(r, k);
-            if !reembed(pm, sphere, shape, opts) {
+            if !reembed(pm, sphere, shape, opts, threads) {
                 return Err(label(e, stats.splits));
             }
             stats.reembeds += 1;
@@ -378,10 +380,11 @@ pub fn reinsert_with(
             if opts.mobius {
                 stats.centrings += mobius_center(pm, sphere, &mut work) as u64;
             }
-            renew(pm, sphere, shape, opts, &work, &mut stats);
+            renew(pm, sphere, shape, opts, &work, &mut stats, threads);
             stats.levels += 1;
             level_refs(pm, shape, &work.alive, &work.cluster, min_angle, &mut work.refs);
-            stats.moves += optimize_level(pm, sphere, &work.refs, weights, opts.level_sweeps);
+            stats.moves +=
+                optimize_level(pm, sphere, &work.refs, weights, opts.level_sweeps, threads);
             next_level = work.alive.len() as f64 * ratio;
         }
     }
@@ -389,7 +392,7 @@ pub fn reinsert_with(
         stats.centrings += mobius_center(pm, sphere, &mut work) as u64;
     }
     let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
-    renew(pm, sphere, shape, opts, &work, &mut stats);
+    renew(pm, sphere, shape, opts, &work, &mut stats, threads);
     if stats.min_eps == f64::INFINITY {
         stats.min_eps = 0.0;
     }
@@ -407,6 +410,7 @@ fn optimize_level(
     refs: &[FaceRef],
     weights: Weights,
     sweeps: u32,
+    threads: &Threads,
 ) -> u64 {
     let sub = pm.extract();
     let local_refs: Vec<FaceRef> = sub.faces.iter().map(|&f| refs[f as usize]).collect();
@@ -419,6 +423,7 @@ fn optimize_level(
         &local_refs,
         weights,
         iterations,
+        threads,
         &mut Progress::none(),
         None,
     ) else {
@@ -716,6 +721,7 @@ fn reembed(
     sphere: &mut [DVec3],
     shape: &[DVec3],
     opts: &ReinsertOptions,
+    threads: &Threads,
 ) -> bool {
     let sub = pm.extract();
     let pos: Vec<DVec3> = sub.vertices.iter().map(|&v| shape[v as usize]).collect();
@@ -733,6 +739,7 @@ fn reembed(
         &mut layout,
         &pos,
         &nested,
+        threads,
         &mut Progress::none(),
     )
     .is_err()
@@ -755,6 +762,7 @@ fn renew(
     opts: &ReinsertOptions,
     work: &Work,
     stats: &mut ReinsertStats,
+    threads: &Threads,
 ) {
     let level = work.alive.len() as u64;
     if stats.reembeds >= opts.max_reembeds as u64
@@ -768,7 +776,7 @@ fn renew(
         return;
     }
     let before: Vec<DVec3> = work.alive.iter().map(|&v| sphere[v as usize]).collect();
-    if reembed(pm, sphere, shape, opts) {
+    if reembed(pm, sphere, shape, opts, threads) {
         stats.reembeds += 1;
         stats.reembedded += level;
         if needles(pm, sphere) >= bad {
@@ -1239,6 +1247,7 @@ mod tests {
             &mut sphere,
             &reference,
             opts,
+            &Threads::new(2).unwrap(),
             &mut Progress::none(),
         )
         .unwrap_or_else(|e| panic!("{}: {e}", s.name));
@@ -1303,7 +1312,7 @@ mod tests {
             for &v in &sub.vertices {
                 sphere[v as usize] = pos[v as usize];
             }
-            let stats = reinsert(&mut pm, &mut sphere, &reference, 0.5, &mut Progress::none())
+            let stats = reinsert(&mut pm, &mut sphere, &reference, 0.5, &Threads::new(2).unwrap(), &mut Progress::none())
                 .unwrap_or_else(|e| panic!("{}: {e}", s.name));
             assert_eq!(stats.splits as usize, s.positions.len() - 4);
             certify(&sphere, &tris).unwrap_or_else(|e| panic!("{}: {e}", s.name));
@@ -1353,6 +1362,7 @@ mod tests {
             &mut sphere,
             &reference,
             &ReinsertOptions::placement_only(),
+            &Threads::new(2).unwrap(),
             &mut Progress::none(),
         )
         .unwrap();
@@ -1374,6 +1384,7 @@ mod tests {
             &mut sphere,
             &reference,
             &opts,
+            &Threads::new(2).unwrap(),
             &mut Progress::none(),
         )
         .unwrap_err();
@@ -1398,7 +1409,7 @@ mod tests {
             .find(|&v| pm.is_vertex_alive(v))
             .unwrap();
         sphere[v as usize] = -sphere[v as usize];
-        let e = reinsert(&mut pm, &mut sphere, &reference, 0.5, &mut Progress::none()).unwrap_err();
+        let e = reinsert(&mut pm, &mut sphere, &reference, 0.5, &Threads::new(2).unwrap(), &mut Progress::none()).unwrap_err();
         assert_eq!(e.status, Status::CertificationFailed);
     }
 
@@ -1425,7 +1436,7 @@ mod tests {
             pm.split();
         }
         // The split-off vertices need positions: lay the level out afresh.
-        assert!(reembed(&pm, &mut sphere, &reference, &opts));
+        assert!(reembed(&pm, &mut sphere, &reference, &opts, &Threads::new(2).unwrap()));
         let sub = pm.extract();
         let local: Vec<DVec3> = sub.vertices.iter().map(|&v| sphere[v as usize]).collect();
         certify(&local, &sub.tris).unwrap();

@@ -26,7 +26,7 @@ use spherize::normalize::pca_normalize;
 use spherize::progress::Progress;
 use spherize::progressive::ProgressiveMesh;
 use spherize::reinsert::{ReinsertOptions, reinsert_with, shortest_edge_collapses};
-use spherize::optimize::{OptimizeOptions, optimize};
+use spherize::optimize::{OptimizeOptions, Threads, optimize};
 use spherize::visibility::fallback;
 use spherize::{Mesh, ValidateOptions, shapes};
 use spherize_cli::io::{ReadOptions, read_mesh};
@@ -141,6 +141,7 @@ fn run_case(
         t_fallback,
         pm.alive_vertices()
     );
+    let threads = Threads::new(0).expect("threads");
     for (label, ropts, relax) in variants {
         let mut pm = pm.clone();
         let mut sphere = base.clone();
@@ -150,6 +151,7 @@ fn run_case(
             &mut sphere,
             &reference,
             ropts,
+            &threads,
             &mut Progress::none(),
         ) {
             Ok(s) => s,
@@ -162,7 +164,7 @@ fn run_case(
         let t = Instant::now();
         let mut moves = 0;
         if let Some(ro) = relax {
-            moves = optimize(&mut sphere, &reference, &tris, ro, &mut Progress::none())
+            moves = optimize(&mut sphere, &reference, &tris, ro, &threads, &mut Progress::none())
                 .expect("optimize")
                 .moves;
         }

@@ -22,6 +22,7 @@ use glam::DVec3;
 
 use super::energy::{FaceRef, Weights, face_energy, face_gradient};
 use super::guard::{positive, unit};
+use rayon::prelude::*;
 
 /// The regularization of the preconditioner (relative to the unit weights of the graph Laplacian).
 const EPS: f64 = 0.01;
@@ -31,10 +32,40 @@ const CG_TOLERANCE: f64 = 1e-2;
 /// Halvings of the step before the global step gives up.
 const HALVINGS: u32 = 10;
 
+/// Sums in chunks of this many terms, the chunks' sums then added in
+/// order: the same result for any number of threads.
+const CHUNK: usize = 4096;
+
+/// A sum that does not depend on how the work is split among threads.
+fn sum(x: &[f64]) -> f64 {
+    x.par_chunks(CHUNK)
+        .map(|c| c.iter().sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum()
+}
+
+/// The dot product of two vector fields, as [`sum`].
+fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
+    a.par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum()
+}
+
 /// Buffers and the state that carries from one step to the next.
 pub struct Global {
+    /// Graph Laplacian: the neighbours of each vertex (compressed rows).
     offsets: Vec<u32>,
     nbrs: Vec<u32>,
+    /// The corners (`3 * face + i`) of each vertex (compressed rows).
+    corner_offsets: Vec<u32>,
+    corners: Vec<u32>,
+    /// Per face: its energy and the gradient at its corners.
+    fe: Vec<f64>,
+    fg: Vec<[DVec3; 3]>,
     x: Vec<DVec3>,
     g: Vec<DVec3>,
     r: Vec<DVec3>,
@@ -56,7 +87,7 @@ impl Global {
                 pairs.push((b, a));
             }
         }
-        pairs.sort_unstable();
+        pairs.par_sort_unstable();
         pairs.dedup();
         let mut offsets = vec![0u32; n + 1];
         for &(a, _) in &pairs {
@@ -66,10 +97,29 @@ impl Global {
             offsets[i + 1] += offsets[i];
         }
         let nbrs = pairs.into_iter().map(|(_, b)| b).collect();
+        let mut corner_offsets = vec![0u32; n + 1];
+        for &v in tris.iter().flatten() {
+            corner_offsets[v as usize + 1] += 1;
+        }
+        for i in 0..n {
+            corner_offsets[i + 1] += corner_offsets[i];
+        }
+        let mut fill = corner_offsets.clone();
+        let mut corners = vec![0u32; 3 * tris.len()];
+        for (f, t) in tris.iter().enumerate() {
+            for (i, &v) in t.iter().enumerate() {
+                corners[fill[v as usize] as usize] = (3 * f + i) as u32;
+                fill[v as usize] += 1;
+            }
+        }
         let z = vec![DVec3::ZERO; n];
         Global {
             offsets,
             nbrs,
+            corner_offsets,
+            corners,
+            fe: vec![0.0; tris.len()],
+            fg: vec![[DVec3::ZERO; 3]; tris.len()],
             x: z.clone(),
             g: z.clone(),
             r: z.clone(),
@@ -81,62 +131,80 @@ impl Global {
         }
     }
 
-    #[inline]
-    fn degree(&self, v: usize) -> f64 {
-        (self.offsets[v + 1] - self.offsets[v]) as f64
-    }
-
     /// y = (L + eps I) x.
-    fn apply(&self, x: &[DVec3], y: &mut [DVec3]) {
-        for v in 0..x.len() {
-            let (lo, hi) = (self.offsets[v] as usize, self.offsets[v + 1] as usize);
-            let mut acc = (self.degree(v) + EPS) * x[v];
-            for &u in &self.nbrs[lo..hi] {
+    fn apply(offsets: &[u32], nbrs: &[u32], x: &[DVec3], y: &mut [DVec3]) {
+        y.par_iter_mut().enumerate().for_each(|(v, y)| {
+            let (lo, hi) = (offsets[v] as usize, offsets[v + 1] as usize);
+            let mut acc = ((hi - lo) as f64 + EPS) * x[v];
+            for &u in &nbrs[lo..hi] {
                 acc -= x[u as usize];
             }
-            y[v] = acc;
-        }
+            *y = acc;
+        });
     }
 
     /// Solves `(L + eps I) x = g` by Jacobi-preconditioned conjugate
     /// gradients, from the previous solution.
     fn solve(&mut self) {
-        let n = self.g.len();
-        let mut x = std::mem::take(&mut self.x);
-        let mut ap = std::mem::take(&mut self.ap);
-        self.apply(&x, &mut ap);
-        let dot = |a: &[DVec3], b: &[DVec3]| a.iter().zip(b).map(|(u, v)| u.dot(*v)).sum::<f64>();
-        let bnorm = dot(&self.g, &self.g).sqrt();
-        for v in 0..n {
-            self.r[v] = self.g[v] - ap[v];
-            self.z[v] = self.r[v] / (self.degree(v) + EPS);
-            self.p[v] = self.z[v];
-        }
-        let mut rz = dot(&self.r, &self.z);
+        let Global {
+            offsets,
+            nbrs,
+            x,
+            g,
+            r,
+            z,
+            p,
+            ap,
+            ..
+        } = self;
+        let diag = |v: usize| (offsets[v + 1] - offsets[v]) as f64 + EPS;
+        Self::apply(offsets, nbrs, x, ap);
+        let bnorm = dot(g, g).sqrt();
+        r.par_iter_mut()
+            .zip(z.par_iter_mut())
+            .zip(p.par_iter_mut())
+            .enumerate()
+            .for_each(|(v, ((r, z), p))| {
+                *r = g[v] - ap[v];
+                *z = *r / diag(v);
+                *p = *z;
+            });
+        let mut rz = dot(r, z);
         for _ in 0..CG_ITERATIONS {
-            if !(dot(&self.r, &self.r).sqrt() > CG_TOLERANCE * bnorm) {
+            if !(dot(r, r).sqrt() > CG_TOLERANCE * bnorm) {
                 break;
             }
-            self.apply(&self.p, &mut ap);
-            let pap = dot(&self.p, &ap);
+            Self::apply(offsets, nbrs, p, ap);
+            let pap = dot(p, ap);
             if !(pap > 0.0) {
                 break;
             }
             let alpha = rz / pap;
-            for v in 0..n {
-                x[v] += alpha * self.p[v];
-                self.r[v] -= alpha * ap[v];
-                self.z[v] = self.r[v] / (self.degree(v) + EPS);
-            }
-            let rz_next = dot(&self.r, &self.z);
+            x.par_iter_mut()
+                .zip(r.par_iter_mut())
+                .zip(z.par_iter_mut())
+                .enumerate()
+                .for_each(|(v, ((x, r), z))| {
+                    *x += alpha * p[v];
+                    *r -= alpha * ap[v];
+                    *z = *r / diag(v);
+                });
+            let rz_next = dot(r, z);
             let beta = rz_next / rz;
             rz = rz_next;
-            for v in 0..n {
-                self.p[v] = self.z[v] + beta * self.p[v];
-            }
+            p.par_iter_mut()
+                .zip(z.par_iter())
+                .for_each(|(p, z)| *p = *z + beta * *p);
         }
-        self.x = x;
-        self.ap = ap;
+    }
+
+    /// The energy of the mesh at `pos` (infinite if a face is not positive).
+    fn energy(&mut self, pos: &[DVec3], tris: &[[u32; 3]], refs: &[FaceRef], w: Weights) -> f64 {
+        self.fe
+            .par_iter_mut()
+            .zip(tris.par_iter().zip(refs.par_iter()))
+            .for_each(|(e, (t, r))| *e = face_energy(&t.map(|v| pos[v as usize]), r, w));
+        sum(&self.fe)
     }
 
     /// One step of every vertex. `sphere` holds a valid embedding (every
@@ -145,84 +213,95 @@ impl Global {
     /// and the energy before the step (infinite if a face is positive by
     /// the exact test only).
     pub fn step(&mut self, sphere: &mut [DVec3], tris: &[[u32; 3]], refs: &[FaceRef], w: Weights) -> (bool, f64) {
-        let n = sphere.len();
-        self.g.iter_mut().for_each(|g| *g = DVec3::ZERO);
-        let mut e0 = 0.0;
-        for (t, r) in tris.iter().zip(refs) {
-            let p = t.map(|v| sphere[v as usize]);
-            let Some((e, g)) = face_gradient(&p, r, w) else {
-                // A face positive by the exact test but not in floating
-                // point: no gradient step can be trusted around it.
-                return (false, f64::INFINITY);
-            };
-            e0 += e;
-            for i in 0..3 {
-                self.g[t[i] as usize] += g[i];
-            }
+        let pos: &[DVec3] = sphere;
+        self.fe
+            .par_iter_mut()
+            .zip(self.fg.par_iter_mut())
+            .zip(tris.par_iter().zip(refs.par_iter()))
+            .for_each(|((e, g), (t, r))| {
+                match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
+                    Some((fe, fg)) => {
+                        *e = fe;
+                        *g = fg;
+                    }
+                    None => *e = f64::INFINITY,
+                }
+            });
+        let e0 = sum(&self.fe);
+        if !e0.is_finite() {
+            // A face positive by the exact test but not in floating
+            // point: no gradient step can be trusted around it.
+            return (false, f64::INFINITY);
         }
-        for v in 0..n {
-            let q = sphere[v];
-            let g = self.g[v];
-            self.g[v] = g - g.dot(q) * q;
+        {
+            let (co, corners, fg) = (&self.corner_offsets, &self.corners, &self.fg);
+            self.g.par_iter_mut().enumerate().for_each(|(v, g)| {
+                let mut acc = DVec3::ZERO;
+                for &c in &corners[co[v] as usize..co[v + 1] as usize] {
+                    acc += fg[c as usize / 3][c as usize % 3];
+                }
+                let q = pos[v];
+                *g = acc - acc.dot(q) * q;
+            });
         }
         self.solve();
         // The direction: -X, tangent at each vertex.
-        let mut slope = 0.0;
-        for v in 0..n {
-            let q = sphere[v];
-            let d = -(self.x[v] - self.x[v].dot(q) * q);
-            self.p[v] = d;
-            slope += self.g[v].dot(d);
-        }
+        self.p
+            .par_iter_mut()
+            .zip(self.x.par_iter())
+            .zip(pos.par_iter())
+            .for_each(|((d, x), q)| *d = -(*x - x.dot(*q) * *q));
+        let slope = dot(&self.g, &self.p);
         if !(slope < 0.0) {
             self.x.iter_mut().for_each(|x| *x = DVec3::ZERO);
             return (false, e0);
         }
         // The cubic bound.
-        let mut t_max = f64::INFINITY;
-        for t in tris {
-            let [pi, pj, pk] = t.map(|v| sphere[v as usize]);
-            let [di, dj, dk] = t.map(|v| self.p[v as usize]);
-            let c0 = pi.dot(pj.cross(pk));
-            let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
-            let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
-            let c3 = di.dot(dj.cross(dk));
-            t_max = t_max.min(safe_root(c0, c1.min(0.0), c2.min(0.0), c3.min(0.0)));
-        }
+        let dir = &self.p;
+        let t_max = tris
+            .par_iter()
+            .map(|t| {
+                let [pi, pj, pk] = t.map(|v| pos[v as usize]);
+                let [di, dj, dk] = t.map(|v| dir[v as usize]);
+                let c0 = pi.dot(pj.cross(pk));
+                let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
+                let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
+                let c3 = di.dot(dj.cross(dk));
+                safe_root(c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
+            })
+            .reduce(|| f64::INFINITY, f64::min);
         let mut t = (0.8 * t_max).min(4.0 * self.t_last);
         if !(t > 0.0 && t.is_finite()) {
             return (false, e0);
         }
-        for _h in 0..=HALVINGS {
-            let mut ok = true;
-            for v in 0..n {
-                match unit(sphere[v] + t * self.p[v]) {
-                    Some(q) => self.trial[v] = q,
-                    None => {
-                        ok = false;
-                        break;
+        for _ in 0..=HALVINGS {
+            let mut trial = std::mem::take(&mut self.trial);
+            let ok = trial
+                .par_iter_mut()
+                .zip(pos.par_iter().zip(self.p.par_iter()))
+                .map(|(q, (p, d))| match unit(*p + t * *d) {
+                    Some(u) => {
+                        *q = u;
+                        true
                     }
-                }
-            }
-            if ok {
-                let mut e = 0.0;
-                for (tr, r) in tris.iter().zip(refs) {
-                    e += face_energy(&tr.map(|v| self.trial[v as usize]), r, w);
-                    if e == f64::INFINITY {
-                        break;
-                    }
-                }
-                if e <= e0 + 1e-4 * t * slope
-                    && tris.iter().all(|tr| {
-                        let [a, b, c] = tr.map(|v| self.trial[v as usize]);
+                    None => false,
+                })
+                .reduce(|| true, |a, b| a && b);
+            let accepted = ok && {
+                let e = self.energy(&trial, tris, refs, w);
+                e <= e0 + 1e-4 * t * slope
+                    && tris.par_iter().all(|tr| {
+                        let [a, b, c] = tr.map(|v| trial[v as usize]);
                         positive(a, b, c)
                     })
-                {
-                    sphere.copy_from_slice(&self.trial);
-                    self.t_last = t;
-                    return (true, e0);
-                }
+            };
+            if accepted {
+                sphere.copy_from_slice(&trial);
+                self.trial = trial;
+                self.t_last = t;
+                return (true, e0);
             }
+            self.trial = trial;
             t *= 0.5;
         }
         self.t_last = t;

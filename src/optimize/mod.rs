@@ -34,6 +34,7 @@ pub mod global;
 pub mod vertex;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::error::Result;
 use crate::progress::{Progress, Stage};
@@ -41,6 +42,41 @@ use crate::progressive::ProgressiveMesh;
 
 pub use energy::{FaceRef, Weights};
 use vertex::{StarFace, vertex_step};
+
+/// The threads the optimizer's parallel loops run on: a pool of its own
+/// per call, so that `threads` is honoured and calls do not share workers.
+/// Results never depend on the number of threads (colour classes, sums in
+/// fixed chunks).
+pub struct Threads {
+    pool: rayon::ThreadPool,
+}
+
+impl Threads {
+    /// `n` threads; 0: one per core.
+    pub fn new(n: u32) -> Result<Threads> {
+        match rayon::ThreadPoolBuilder::new()
+            .num_threads(n as usize)
+            .thread_name(|i| format!("spherize-{i}"))
+            .build()
+        {
+            Ok(pool) => Ok(Threads { pool }),
+            Err(e) => crate::error::err(
+                crate::error::Status::OutOfMemory,
+                format!("could not start {n} threads for the optimizer: {e}"),
+            ),
+        }
+    }
+
+    /// Runs `f` on the pool (the calling thread waits).
+    pub fn run<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
+    }
+
+    /// The number of threads of the pool.
+    pub fn count(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+}
 
 /// The connectivity a sweep needs: the faces around a vertex and the corners of a face.
 pub trait Topology {
@@ -102,6 +138,31 @@ impl Topology for FixedMesh<'_> {
     }
 }
 
+/// The step of vertex `v` (see [`vertex_step`]), its star gathered into `star`.
+fn step_vertex<T: Topology>(
+    topo: &T,
+    v: u32,
+    sphere: &[DVec3],
+    refs: &[FaceRef],
+    w: Weights,
+    star: &mut Vec<StarFace>,
+) -> Option<DVec3> {
+    star.clear();
+    for &f in topo.faces_of(v) {
+        let t = topo.tri(f);
+        let i = t.iter().position(|&x| x == v).unwrap_or(0);
+        star.push(StarFace {
+            a: t[(i + 1) % 3],
+            b: t[(i + 2) % 3],
+            r: refs[f as usize].rotated(i),
+        });
+    }
+    if star.is_empty() {
+        return None;
+    }
+    vertex_step(sphere[v as usize], star, sphere, w)
+}
+
 /// One Gauss-Seidel sweep of [`vertex_step`] over `vertices`, in order.
 /// `refs` is indexed by face. Returns the number of moves.
 pub fn sweep<T: Topology>(
@@ -114,22 +175,74 @@ pub fn sweep<T: Topology>(
 ) -> u64 {
     let mut moves = 0;
     for &v in vertices {
-        star.clear();
-        for &f in topo.faces_of(v) {
-            let t = topo.tri(f);
-            let i = t.iter().position(|&x| x == v).unwrap_or(0);
-            star.push(StarFace {
-                a: t[(i + 1) % 3],
-                b: t[(i + 2) % 3],
-                r: refs[f as usize].rotated(i),
-            });
-        }
-        if star.is_empty() {
-            continue;
-        }
-        if let Some(q) = vertex_step(sphere[v as usize], star, sphere, w) {
+        if let Some(q) = step_vertex(topo, v, sphere, refs, w, star) {
             sphere[v as usize] = q;
             moves += 1;
+        }
+    }
+    moves
+}
+
+/// Colour classes of `vertices`: no two vertices of a class share a face
+/// (greedy colouring in the order given). The steps of the vertices of a
+/// class are independent of each other, so a class can move in parallel
+/// and the result is the same for any number of threads.
+pub fn colour_classes<T: Topology>(topo: &T, n: usize, vertices: &[u32]) -> Vec<Vec<u32>> {
+    let mut colour = vec![u32::MAX; n];
+    let mut classes: Vec<Vec<u32>> = Vec::new();
+    let mut used: Vec<bool> = Vec::new();
+    for &v in vertices {
+        used.clear();
+        used.resize(classes.len() + 1, false);
+        for &f in topo.faces_of(v) {
+            for u in topo.tri(f) {
+                let c = colour[u as usize];
+                if c != u32::MAX {
+                    used[c as usize] = true;
+                }
+            }
+        }
+        let c = used.iter().position(|&x| !x).unwrap_or(classes.len());
+        if c == classes.len() {
+            classes.push(Vec::new());
+        }
+        colour[v as usize] = c as u32;
+        classes[c].push(v);
+    }
+    classes
+}
+
+/// Classes smaller than this move on the calling thread (the same result).
+const PARALLEL_CLASS: usize = 256;
+
+/// A sweep of [`vertex_step`] over the colour classes in turn, each class
+/// in parallel. Returns the number of moves.
+pub fn sweep_classes<T: Topology + Sync>(
+    topo: &T,
+    classes: &[Vec<u32>],
+    sphere: &mut [DVec3],
+    refs: &[FaceRef],
+    w: Weights,
+    moved: &mut Vec<Option<DVec3>>,
+) -> u64 {
+    let mut moves = 0;
+    for class in classes {
+        let pos: &[DVec3] = sphere;
+        if class.len() >= PARALLEL_CLASS {
+            class
+                .par_iter()
+                .map_init(Vec::new, |star, &v| step_vertex(topo, v, pos, refs, w, star))
+                .collect_into_vec(moved);
+        } else {
+            let mut star = Vec::new();
+            moved.clear();
+            moved.extend(class.iter().map(|&v| step_vertex(topo, v, pos, refs, w, &mut star)));
+        }
+        for (&v, q) in class.iter().zip(moved.iter()) {
+            if let Some(q) = q {
+                sphere[v as usize] = *q;
+                moves += 1;
+            }
         }
     }
     moves
@@ -210,6 +323,7 @@ pub fn optimize_embedding(
     refs: &[FaceRef],
     w: Weights,
     iterations: u32,
+    threads: &Threads,
     progress: &mut Progress,
     stage: Option<Stage>,
 ) -> Result<OptimizeStats> {
@@ -221,22 +335,23 @@ pub fn optimize_embedding(
     let vertices: Vec<u32> = (0..sphere.len() as u32)
         .filter(|&v| !mesh.faces_of(v).is_empty())
         .collect();
+    let classes = colour_classes(&mesh, sphere.len(), &vertices);
     let mut global = global::Global::new(sphere.len(), tris);
-    let mut star = Vec::new();
+    let mut moved = Vec::new();
     let mut last = f64::INFINITY;
     for it in 0..iterations {
         if let Some(stage) = stage {
             progress.report(stage, it as f64 / iterations as f64)?;
         }
         stats.iterations += 1;
-        let (stepped, e) = global.step(sphere, tris, refs, w);
+        let (stepped, e) = threads.run(|| global.step(sphere, tris, refs, w));
         stats.global_steps += stepped as u64;
         // Converged: the last iteration gained less than TOLERANCE of the energy.
         if last - e < TOLERANCE * e {
             break;
         }
         last = e;
-        stats.moves += sweep(&mesh, &vertices, sphere, refs, w, &mut star);
+        stats.moves += threads.run(|| sweep_classes(&mesh, &classes, sphere, refs, w, &mut moved));
     }
     Ok(stats)
 }
@@ -250,6 +365,7 @@ pub fn optimize(
     reference: &[DVec3],
     tris: &[[u32; 3]],
     opts: &OptimizeOptions,
+    threads: &Threads,
     progress: &mut Progress,
 ) -> Result<OptimizeStats> {
     let refs = face_refs(
@@ -260,7 +376,7 @@ pub fn optimize(
     );
     let w = Weights::from_area_weight(opts.area_weight);
     let mut stats =
-        optimize_embedding(sphere, tris, &refs, w, opts.iterations, progress, Some(Stage::Relax))?;
+        optimize_embedding(sphere, tris, &refs, w, opts.iterations, threads, progress, Some(Stage::Relax))?;
     if opts.iterations > 0 {
         stats.moves += crushed_sweeps(sphere, reference, tris, &refs, w);
     }
