@@ -87,6 +87,29 @@
 #define SPHERIZE_CURVATURE_K 2
 
 /**
+ * `spherize_options.energy`: the default energy (`SPHERIZE_ENERGY_BALANCED`).
+ */
+#define SPHERIZE_ENERGY_DEFAULT 0
+
+/**
+ * `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
+ * step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.5).
+ */
+#define SPHERIZE_ENERGY_BALANCED 1
+
+/**
+ * `spherize_options.energy`: the optimizer minimizes angle distortion only (area weight 0):
+ * a map as conformal as bijectivity allows.
+ */
+#define SPHERIZE_ENERGY_CONFORMAL 2
+
+/**
+ * `spherize_options.energy`: the optimizer preserves area (area weight 0.97; the small
+ * angle term left keeps triangles from becoming slivers).
+ */
+#define SPHERIZE_ENERGY_AUTHALIC 3
+
+/**
  * `spherize_options.flags`: accept vertices used by no face instead of failing with
  * `SPHERIZE_UNREFERENCED_VERTEX`. They are mapped to the radial projection of their
  * PCA-normalized position (the unit vector from the centroid of the referenced vertices,
@@ -102,7 +125,8 @@
 #define SPHERIZE_FLAG_NO_SIMPLIFY 2
 
 /**
- * `spherize_options.flags`: no guarded relaxation after step 5 (`relax_sweeps` = 0 exactly).
+ * `spherize_options.flags`: no final phase of the optimizer on the full mesh after step 5
+ * (`relax_sweeps` = 0 exactly; the levels of step 5 are still optimized).
  * `spherize_options.relax_sweeps` is then ignored.
  */
 #define SPHERIZE_FLAG_NO_RELAX 4
@@ -350,8 +374,11 @@ typedef struct spherize_options {
      */
     uint32_t max_rounds;
     /**
-     * After step 5: Gauss-Seidel sweeps of the validity-guarded shape-preserving relaxation.
-     * 0: the default 10. For none set `SPHERIZE_FLAG_NO_RELAX`.
+     * After step 5: iterations of the optimizer's final phase on the full mesh (each a
+     * global, preconditioned step over all vertices, then a local sweep; every move keeps
+     * the map bijective). 0: the default 10. For none set `SPHERIZE_FLAG_NO_RELAX` (the
+     * levels of step 5 are still optimized). The name is that of the relaxation the
+     * optimizer replaced.
      */
     uint32_t relax_sweeps;
     /**
@@ -371,6 +398,20 @@ typedef struct spherize_options {
      * Passed unchanged to `progress`.
      */
     void *user_data;
+    /**
+     * What the optimizer minimizes: a `SPHERIZE_ENERGY_*` value. 0: `SPHERIZE_ENERGY_BALANCED`.
+     * Other values are refused with `SPHERIZE_INVALID_OPTION`. A struct from an older header,
+     * which ends before this field, gets the default.
+     */
+    uint32_t energy;
+    /**
+     * Weight of area against angles in the optimizer's energy, overriding the energy's own:
+     * in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
+     * 0: the weight of `energy` (0.5 balanced, 0 conformal, 0.97 authalic); for exactly 0
+     * choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
+     * `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
+     */
+    double area_weight;
 } spherize_options;
 
 /**
@@ -432,7 +473,8 @@ typedef struct spherize_report {
      */
     uint64_t splits;
     /**
-     * Moves accepted by the validity-guarded relaxation.
+     * Moves accepted by the optimizer in its final phase on the full mesh (the name is that of
+     * the relaxation the optimizer replaced).
      */
     uint64_t relax_moves;
     /**
@@ -499,7 +541,7 @@ typedef struct spherize_report {
      */
     double time_reinsert;
     /**
-     * Seconds spent in the guarded relaxation.
+     * Seconds spent in the optimizer's final phase on the full mesh.
      */
     double time_relax;
     /**
@@ -510,6 +552,34 @@ typedef struct spherize_report {
      * Seconds of the whole call.
      */
     double time_total;
+    /**
+     * L2 stretch efficiency of the final map, in (0, 1] (see
+     * `spherize_distortion.stretch_efficiency`).
+     */
+    double stretch_efficiency;
+    /**
+     * Standard deviation of the normalized area ratio of the final map (see
+     * `spherize_distortion.area_ratio_std`).
+     */
+    double area_ratio_std;
+    /**
+     * Standard deviation of the log of the normalized area ratio of the final map (see
+     * `spherize_distortion.log_area_std`).
+     */
+    double log_area_std;
+    /**
+     * The weight of area against angles the optimizer used, in [0, 1]: `options.area_weight`
+     * when set, else the weight of `options.energy`; 0 when no optimizer ran.
+     */
+    double area_weight;
+    /**
+     * Levels of step 5 (reinsertion) at which the optimizer ran.
+     */
+    uint64_t optimize_levels;
+    /**
+     * Iterations of the optimizer's final, global phase on the full mesh.
+     */
+    uint64_t optimize_iterations;
 } spherize_report;
 
 /**
@@ -522,10 +592,10 @@ typedef struct spherize_report {
  * Orientation: the sign s of the input's signed volume decides which faces are flipped (for
  * an inward-wound input a valid map has every face NEGATIVE against the origin).
  * Measurable faces are those whose original and sphere triangles both have nonzero area and
- * three nonzero angles; the angle terms, the angle error, the log area ratio and the conformal
- * distortion are taken over them only (M of them; normally M = T), while `area` (eq. 6) takes
- * every face. NaN appears only for a mean over M = 0 faces, or for `area` and `log_area_*`
- * when a total area is zero.
+ * three nonzero angles; the angle terms, the angle error, the (log) area ratio, the conformal
+ * distortion and the stretch are taken over them only (M of them; normally M = T), while
+ * `area` (eq. 6) takes every face. NaN appears only for a mean over M = 0 faces, or for
+ * `area`, `log_area_*`, `area_ratio_std` and `stretch_efficiency` when a total area is zero.
  */
 typedef struct spherize_distortion {
     /**
@@ -579,6 +649,18 @@ typedef struct spherize_distortion {
      * Maximum over faces of sigma_max / sigma_min.
      */
     double conformal_max;
+    /**
+     * L2 stretch efficiency 1 / L2^2 (Sander et al. 2001; Praun and Hoppe 2003), in (0, 1],
+     * 1 only for an isometry up to scale. Per face, J is the linear map from the sphere
+     * triangle to the original one and L2(f)^2 = |J|_F^2 / 2 = (sigma_1^2 + sigma_2^2) / 2;
+     * L2^2 = (sum A_M L2(f)^2 / sum A_M) * (sum A_S / sum A_M), sums over the M faces.
+     */
+    double stretch_efficiency;
+    /**
+     * Population standard deviation over faces of (A_S / A_S,total) / (A_M / A_M,total)
+     * (0 when every face keeps its share of the area).
+     */
+    double area_ratio_std;
 } spherize_distortion;
 
 #ifdef __cplusplus
@@ -587,7 +669,10 @@ extern "C" {
 
 /**
  * Fills `options` with the defaults, field by field for the first `struct_size` bytes, and
- * sets `options->struct_size = struct_size`. Pass `sizeof *options`.
+ * sets `options->struct_size = struct_size`. Pass `sizeof *options`. The defaults: method
+ * `SPHERIZE_METHOD_CURVATURE`, curvature `SPHERIZE_CURVATURE_KS`, err 0.05, dist 1e-4,
+ * iterations 1000, max_rounds 20, relax_sweeps 10, alexa_iterations 10000, flags 0, no
+ * progress callback, energy `SPHERIZE_ENERGY_BALANCED`, area_weight 0 (the energy's own).
  *
  * Returns `SPHERIZE_NULL_ARGUMENT` when `options` is NULL, `SPHERIZE_INVALID_OPTION` when
  * `struct_size` is smaller than `sizeof(size_t)` or larger than the library's struct (a

@@ -26,7 +26,7 @@ use glam::DVec3;
 use crate::error::{Error, Result, Status, err};
 use crate::mesh::{Mesh, NONE, ValidateOptions};
 use crate::metrics::{self, Distortion};
-use crate::options::{Curvature, Method, Options};
+use crate::options::{Curvature, Energy, Method, Options};
 use crate::pipeline;
 use crate::progress::{Progress, Stage};
 use crate::report::Report;
@@ -57,6 +57,18 @@ pub const SPHERIZE_CURVATURE_KS: u32 = 1;
 /// `spherize_options.curvature`: eq. (1) of the paper, 3 x angle defect over the 1-ring area.
 pub const SPHERIZE_CURVATURE_K: u32 = 2;
 
+/// `spherize_options.energy`: the default energy (`SPHERIZE_ENERGY_BALANCED`).
+pub const SPHERIZE_ENERGY_DEFAULT: u32 = 0;
+/// `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
+/// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.5).
+pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
+/// `spherize_options.energy`: the optimizer minimizes angle distortion only (area weight 0):
+/// a map as conformal as bijectivity allows.
+pub const SPHERIZE_ENERGY_CONFORMAL: u32 = 2;
+/// `spherize_options.energy`: the optimizer preserves area (area weight 0.97; the small
+/// angle term left keeps triangles from becoming slivers).
+pub const SPHERIZE_ENERGY_AUTHALIC: u32 = 3;
+
 /// `spherize_options.flags`: accept vertices used by no face instead of failing with
 /// `SPHERIZE_UNREFERENCED_VERTEX`. They are mapped to the radial projection of their
 /// PCA-normalized position (the unit vector from the centroid of the referenced vertices,
@@ -66,7 +78,8 @@ pub const SPHERIZE_FLAG_IGNORE_UNREFERENCED: u32 = 1;
 /// `spherize_options.flags`: no quadric simplification in step 2 (`err` = 0 exactly; only
 /// the collapses the step-4 fallback needs are made). `spherize_options.err` is then ignored.
 pub const SPHERIZE_FLAG_NO_SIMPLIFY: u32 = 2;
-/// `spherize_options.flags`: no guarded relaxation after step 5 (`relax_sweeps` = 0 exactly).
+/// `spherize_options.flags`: no final phase of the optimizer on the full mesh after step 5
+/// (`relax_sweeps` = 0 exactly; the levels of step 5 are still optimized).
 /// `spherize_options.relax_sweeps` is then ignored.
 pub const SPHERIZE_FLAG_NO_RELAX: u32 = 4;
 
@@ -109,8 +122,11 @@ pub struct spherize_options {
     /// Steps 3-4: flattening rounds before the fallback collapses the vertices of faces that
     /// still fail visibility. 0: the default 20.
     pub max_rounds: u32,
-    /// After step 5: Gauss-Seidel sweeps of the validity-guarded shape-preserving relaxation.
-    /// 0: the default 10. For none set `SPHERIZE_FLAG_NO_RELAX`.
+    /// After step 5: iterations of the optimizer's final phase on the full mesh (each a
+    /// global, preconditioned step over all vertices, then a local sweep; every move keeps
+    /// the map bijective). 0: the default 10. For none set `SPHERIZE_FLAG_NO_RELAX` (the
+    /// levels of step 5 are still optimized). The name is that of the relaxation the
+    /// optimizer replaced.
     pub relax_sweeps: u32,
     /// `SPHERIZE_METHOD_ALEXA`: maximum iterations. 0: the default 10000.
     pub alexa_iterations: u32,
@@ -121,6 +137,16 @@ pub struct spherize_options {
     pub progress: spherize_progress_fn,
     /// Passed unchanged to `progress`.
     pub user_data: *mut c_void,
+    /// What the optimizer minimizes: a `SPHERIZE_ENERGY_*` value. 0: `SPHERIZE_ENERGY_BALANCED`.
+    /// Other values are refused with `SPHERIZE_INVALID_OPTION`. A struct from an older header,
+    /// which ends before this field, gets the default.
+    pub energy: u32,
+    /// Weight of area against angles in the optimizer's energy, overriding the energy's own:
+    /// in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
+    /// 0: the weight of `energy` (0.5 balanced, 0 conformal, 0.97 authalic); for exactly 0
+    /// choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
+    /// `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
+    pub area_weight: f64,
 }
 
 /// What a run of `spherize_map` measured. Set `struct_size = sizeof(spherize_report)` before
@@ -155,7 +181,8 @@ pub struct spherize_report {
     pub invisible_faces_after_flatten: u64,
     /// Vertex splits replayed in step 5.
     pub splits: u64,
-    /// Moves accepted by the validity-guarded relaxation.
+    /// Moves accepted by the optimizer in its final phase on the full mesh (the name is that of
+    /// the relaxation the optimizer replaced).
     pub relax_moves: u64,
     /// Which path step 4 took: a `spherize_path` value.
     pub path: u32,
@@ -190,12 +217,28 @@ pub struct spherize_report {
     pub time_project: f64,
     /// Seconds spent in step 5 (reinsertion).
     pub time_reinsert: f64,
-    /// Seconds spent in the guarded relaxation.
+    /// Seconds spent in the optimizer's final phase on the full mesh.
     pub time_relax: f64,
     /// Seconds spent certifying the result and measuring its distortion.
     pub time_certify: f64,
     /// Seconds of the whole call.
     pub time_total: f64,
+    /// L2 stretch efficiency of the final map, in (0, 1] (see
+    /// `spherize_distortion.stretch_efficiency`).
+    pub stretch_efficiency: f64,
+    /// Standard deviation of the normalized area ratio of the final map (see
+    /// `spherize_distortion.area_ratio_std`).
+    pub area_ratio_std: f64,
+    /// Standard deviation of the log of the normalized area ratio of the final map (see
+    /// `spherize_distortion.log_area_std`).
+    pub log_area_std: f64,
+    /// The weight of area against angles the optimizer used, in [0, 1]: `options.area_weight`
+    /// when set, else the weight of `options.energy`; 0 when no optimizer ran.
+    pub area_weight: f64,
+    /// Levels of step 5 (reinsertion) at which the optimizer ran.
+    pub optimize_levels: u64,
+    /// Iterations of the optimizer's final, global phase on the full mesh.
+    pub optimize_iterations: u64,
 }
 
 /// Distortion of a map from a mesh M to the sphere S, as computed by `spherize_measure`.
@@ -207,10 +250,10 @@ pub struct spherize_report {
 /// Orientation: the sign s of the input's signed volume decides which faces are flipped (for
 /// an inward-wound input a valid map has every face NEGATIVE against the origin).
 /// Measurable faces are those whose original and sphere triangles both have nonzero area and
-/// three nonzero angles; the angle terms, the angle error, the log area ratio and the conformal
-/// distortion are taken over them only (M of them; normally M = T), while `area` (eq. 6) takes
-/// every face. NaN appears only for a mean over M = 0 faces, or for `area` and `log_area_*`
-/// when a total area is zero.
+/// three nonzero angles; the angle terms, the angle error, the (log) area ratio, the conformal
+/// distortion and the stretch are taken over them only (M of them; normally M = T), while
+/// `area` (eq. 6) takes every face. NaN appears only for a mean over M = 0 faces, or for
+/// `area`, `log_area_*`, `area_ratio_std` and `stretch_efficiency` when a total area is zero.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct spherize_distortion {
@@ -241,6 +284,14 @@ pub struct spherize_distortion {
     pub conformal_mean: f64,
     /// Maximum over faces of sigma_max / sigma_min.
     pub conformal_max: f64,
+    /// L2 stretch efficiency 1 / L2^2 (Sander et al. 2001; Praun and Hoppe 2003), in (0, 1],
+    /// 1 only for an isometry up to scale. Per face, J is the linear map from the sphere
+    /// triangle to the original one and L2(f)^2 = |J|_F^2 / 2 = (sigma_1^2 + sigma_2^2) / 2;
+    /// L2^2 = (sum A_M L2(f)^2 / sum A_M) * (sum A_S / sum A_M), sums over the M faces.
+    pub stretch_efficiency: f64,
+    /// Population standard deviation over faces of (A_S / A_S,total) / (A_M / A_M,total)
+    /// (0 when every face keeps its share of the area).
+    pub area_ratio_std: f64,
 }
 
 // ---------------------------------------------------------------------------
@@ -565,6 +616,30 @@ unsafe fn read_options(p: *const spherize_options) -> Result<Run> {
         read_field!(p, O, size, alexa_iterations),
         d.alexa_iterations,
     );
+    o.energy = match read_field!(p, O, size, energy).unwrap_or(0) {
+        SPHERIZE_ENERGY_DEFAULT | SPHERIZE_ENERGY_BALANCED => Energy::Balanced,
+        SPHERIZE_ENERGY_CONFORMAL => Energy::Conformal,
+        SPHERIZE_ENERGY_AUTHALIC => Energy::Authalic,
+        e => {
+            return err(
+                Status::InvalidOption,
+                format!(
+                    "energy is {e} but must be 0 (default), 1 (SPHERIZE_ENERGY_BALANCED), \
+                     2 (SPHERIZE_ENERGY_CONFORMAL) or 3 (SPHERIZE_ENERGY_AUTHALIC)"
+                ),
+            );
+        }
+    };
+    o.area_weight = match read_field!(p, O, size, area_weight).unwrap_or(0.0) {
+        0.0 => None,
+        w if w > 0.0 && w <= 1.0 => Some(w),
+        w => {
+            return err(
+                Status::InvalidOption,
+                format!("area_weight is {w} but must be 0 (the energy's own weight) or in (0, 1]"),
+            );
+        }
+    };
     o.ignore_unreferenced = flags & SPHERIZE_FLAG_IGNORE_UNREFERENCED != 0;
     o.validate()?;
     run.progress = read_field!(p, O, size, progress).unwrap_or(None);
@@ -660,6 +735,12 @@ unsafe fn write_report(out: *mut spherize_report, size: usize, r: &Report) {
         time_relax = r.time_relax,
         time_certify = r.time_certify,
         time_total = r.time_total,
+        stretch_efficiency = r.stretch_efficiency,
+        area_ratio_std = r.area_ratio_std,
+        log_area_std = r.log_area_std,
+        area_weight = r.area_weight,
+        optimize_levels = r.optimize_levels,
+        optimize_iterations = r.optimize_iterations,
     );
 }
 
@@ -682,6 +763,8 @@ unsafe fn write_distortion(out: *mut spherize_distortion, size: usize, d: &Disto
         angle_error_mean_deg = d.angle_error_mean_deg,
         conformal_mean = d.conformal_mean,
         conformal_max = d.conformal_max,
+        stretch_efficiency = d.stretch_efficiency,
+        area_ratio_std = d.area_ratio_std,
     );
 }
 
@@ -689,7 +772,10 @@ unsafe fn write_distortion(out: *mut spherize_distortion, size: usize, d: &Disto
 // The exported functions.
 
 /// Fills `options` with the defaults, field by field for the first `struct_size` bytes, and
-/// sets `options->struct_size = struct_size`. Pass `sizeof *options`.
+/// sets `options->struct_size = struct_size`. Pass `sizeof *options`. The defaults: method
+/// `SPHERIZE_METHOD_CURVATURE`, curvature `SPHERIZE_CURVATURE_KS`, err 0.05, dist 1e-4,
+/// iterations 1000, max_rounds 20, relax_sweeps 10, alexa_iterations 10000, flags 0, no
+/// progress callback, energy `SPHERIZE_ENERGY_BALANCED`, area_weight 0 (the energy's own).
 ///
 /// Returns `SPHERIZE_NULL_ARGUMENT` when `options` is NULL, `SPHERIZE_INVALID_OPTION` when
 /// `struct_size` is smaller than `sizeof(size_t)` or larger than the library's struct (a
@@ -733,6 +819,8 @@ pub unsafe extern "C" fn spherize_options_init(
         write_field!(p, O, size, flags, 0);
         write_field!(p, O, size, progress, None);
         write_field!(p, O, size, user_data, ptr::null_mut());
+        write_field!(p, O, size, energy, SPHERIZE_ENERGY_BALANCED);
+        write_field!(p, O, size, area_weight, 0.0);
         Ok(())
     })
 }
@@ -1231,6 +1319,8 @@ mod tests {
             flags: 0,
             progress: None,
             user_data: ptr::null_mut(),
+            energy: 0,
+            area_weight: 0.0,
         };
         let old = offset_of!(spherize_options, err) + size_of::<f64>();
         assert_eq!(unsafe { spherize_options_init(&mut o, old) }, Status::Ok);
@@ -1254,5 +1344,87 @@ mod tests {
         let e = unsafe { read_options(&o) }.err().unwrap();
         assert_eq!(e.status, Status::InvalidOption);
         assert!(e.message.contains("newer spherize.h"), "{}", e.message);
+    }
+
+    fn init_options() -> spherize_options {
+        let mut o = std::mem::MaybeUninit::<spherize_options>::zeroed();
+        let status =
+            unsafe { spherize_options_init(o.as_mut_ptr(), size_of::<spherize_options>()) };
+        assert_eq!(status, Status::Ok);
+        unsafe { o.assume_init() }
+    }
+
+    #[test]
+    fn energy_and_area_weight_are_read_and_checked() {
+        let mut o = init_options();
+        assert_eq!((o.energy, o.area_weight), (SPHERIZE_ENERGY_BALANCED, 0.0));
+        for (value, energy) in [
+            (SPHERIZE_ENERGY_DEFAULT, Energy::Balanced),
+            (SPHERIZE_ENERGY_BALANCED, Energy::Balanced),
+            (SPHERIZE_ENERGY_CONFORMAL, Energy::Conformal),
+            (SPHERIZE_ENERGY_AUTHALIC, Energy::Authalic),
+        ] {
+            o.energy = value;
+            let run = unsafe { read_options(&o) }.unwrap();
+            assert_eq!(
+                (run.options.energy, run.options.area_weight),
+                (energy, None)
+            );
+        }
+        o.energy = 4;
+        let e = unsafe { read_options(&o) }.err().unwrap();
+        assert_eq!(e.status, Status::InvalidOption);
+        assert!(
+            e.message
+                .starts_with("energy is 4 but must be 0 (default), 1 (SPHERIZE_ENERGY_BALANCED)"),
+            "{}",
+            e.message
+        );
+        o.energy = SPHERIZE_ENERGY_CONFORMAL;
+        for w in [1e-9, 0.25, 1.0] {
+            o.area_weight = w;
+            let run = unsafe { read_options(&o) }.unwrap();
+            assert_eq!(run.options.area_weight, Some(w));
+            assert_eq!(run.options.effective_area_weight(), w);
+        }
+        o.area_weight = -0.0;
+        assert_eq!(
+            unsafe { read_options(&o) }.unwrap().options.area_weight,
+            None
+        );
+        for (w, text) in [
+            (-0.5, "-0.5"),
+            (1.5, "1.5"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+        ] {
+            o.area_weight = w;
+            let e = unsafe { read_options(&o) }.err().unwrap();
+            assert_eq!(e.status, Status::InvalidOption);
+            assert_eq!(
+                e.message,
+                format!(
+                    "area_weight is {text} but must be 0 (the energy's own weight) or in (0, 1]"
+                )
+            );
+        }
+        // A struct that ends before `energy`: both new fields take their defaults, the
+        // (bad) values beyond its size are not read.
+        o.energy = 99;
+        o.area_weight = f64::NAN;
+        o.struct_size = offset_of!(spherize_options, energy);
+        let run = unsafe { read_options(&o) }.unwrap();
+        assert_eq!(
+            (run.options.energy, run.options.area_weight),
+            (Energy::Balanced, None)
+        );
+        // ... and one that ends after `energy`, before `area_weight`.
+        o.energy = SPHERIZE_ENERGY_AUTHALIC;
+        o.struct_size = offset_of!(spherize_options, energy) + size_of::<u32>();
+        let run = unsafe { read_options(&o) }.unwrap();
+        assert_eq!(
+            (run.options.energy, run.options.area_weight),
+            (Energy::Authalic, None)
+        );
     }
 }

@@ -359,6 +359,23 @@ static void test_options_init(void) {
     CHECK(o.flags == 0);
     CHECK(o.progress == NULL);
     CHECK(o.user_data == NULL);
+    CHECK(o.energy == SPHERIZE_ENERGY_BALANCED);
+    CHECK(o.area_weight == 0.0);
+    /* the energies' stable values */
+    CHECK(SPHERIZE_ENERGY_DEFAULT == 0 && SPHERIZE_ENERGY_BALANCED == 1);
+    CHECK(SPHERIZE_ENERGY_CONFORMAL == 2 && SPHERIZE_ENERGY_AUTHALIC == 3);
+    /* a struct of the size before energy and area_weight were added: they stay unwritten */
+    {
+        spherize_options pattern;
+        size_t before = offsetof(spherize_options, energy);
+        memset(&o, 0x5a, sizeof o);
+        memset(&pattern, 0x5a, sizeof pattern);
+        EXPECT("options_init (size before energy)", spherize_options_init(&o, before), SPHERIZE_OK,
+               NULL);
+        CHECK(o.struct_size == before && o.user_data == NULL && o.relax_sweeps == 10);
+        CHECK(bytes_equal((unsigned char *)&o + before, (unsigned char *)&pattern + before,
+                          sizeof o - before));
+    }
 
     /* An older, smaller struct: only its fields are written. */
     memset(&o, 0x5a, sizeof o);
@@ -440,6 +457,13 @@ static void test_map_success(void) {
     CHECK(r.path == SPHERIZE_PATH_NORMAL || r.path == SPHERIZE_PATH_FALLBACK);
     CHECK(r.simplified_vertices >= 4 && r.simplified_vertices <= 8);
     CHECK(r.time_total >= 0 && r.time_total >= r.time_validate && r.time_total < 60);
+    /* the fields added after the first release are written and sane */
+    CHECK(r.stretch_efficiency > 0 && r.stretch_efficiency <= 1);
+    CHECK(isfinite(r.area_ratio_std) && r.area_ratio_std >= 0);
+    CHECK(isfinite(r.log_area_std) && r.log_area_std >= 0);
+    CHECK(r.area_weight >= 0 && r.area_weight <= 1);
+    CHECK(r.optimize_levels <= r.input_vertices);
+    CHECK(r.optimize_iterations <= 10); /* relax_sweeps, default 10, bounds the final phase */
 
     /* defaults from init equal NULL options; the report is optional */
     EXPECT("options_init", spherize_options_init(&o, sizeof o), SPHERIZE_OK, NULL);
@@ -461,6 +485,46 @@ static void test_map_success(void) {
     EXPECT("map cube, older options", spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, NULL),
            SPHERIZE_OK, NULL);
     CHECK(bytes_equal(out, out2, sizeof out));
+    /* an options struct of the size before energy and area_weight: they take their defaults,
+     * and the (bad) values beyond its struct_size are not read */
+    spherize_options_init(&o, sizeof o);
+    o.struct_size = offsetof(spherize_options, energy);
+    o.energy = 99;
+    o.area_weight = NAN;
+    fill(out2, 3 * MAXV);
+    EXPECT("map cube, options before energy",
+           spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, NULL), SPHERIZE_OK, NULL);
+    CHECK(bytes_equal(out, out2, sizeof out));
+    EXPECT("validate cube, options before energy",
+           spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL), SPHERIZE_OK, NULL);
+    /* every energy, and area weights in (0, 1], are accepted; the report's weight is in [0, 1] */
+    {
+        static const uint32_t energies[] = {SPHERIZE_ENERGY_DEFAULT, SPHERIZE_ENERGY_BALANCED,
+                                            SPHERIZE_ENERGY_CONFORMAL, SPHERIZE_ENERGY_AUTHALIC};
+        static const double weights[] = {0.0, 1e-3, 0.3, 1.0};
+        size_t i, j;
+        for (i = 0; i < sizeof energies / sizeof energies[0]; i++) {
+            for (j = 0; j < sizeof weights / sizeof weights[0]; j++) {
+                char what[96];
+                spherize_options_init(&o, sizeof o);
+                o.energy = energies[i];
+                o.area_weight = weights[j];
+                r = sentinel_report();
+                fill(out2, 3 * MAXV);
+                snprintf(what, sizeof what, "map cube, energy %u, area_weight %g",
+                         (unsigned)energies[i], weights[j]);
+                EXPECT(what, spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, &r), SPHERIZE_OK,
+                       NULL);
+                CHECK(is_sphere_map(&m, out2, 1));
+                CHECK(r.area_weight >= 0 && r.area_weight <= 1);
+                CHECK(r.stretch_efficiency > 0 && r.stretch_efficiency <= 1);
+                snprintf(what, sizeof what, "validate cube, energy %u, area_weight %g",
+                         (unsigned)energies[i], weights[j]);
+                EXPECT(what, spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL),
+                       SPHERIZE_OK, NULL);
+            }
+        }
+    }
     /* flags and the other methods' options are accepted */
     spherize_options_init(&o, sizeof o);
     o.flags = SPHERIZE_FLAG_NO_RELAX | SPHERIZE_FLAG_NO_SIMPLIFY | SPHERIZE_FLAG_IGNORE_UNREFERENCED;
@@ -469,9 +533,12 @@ static void test_map_success(void) {
     o.iterations = 10;
     o.max_rounds = 3;
     fill(out2, 3 * MAXV);
-    EXPECT("map cube, flags", spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, NULL),
+    r = sentinel_report();
+    EXPECT("map cube, flags", spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, &r),
            SPHERIZE_OK, NULL);
     CHECK(is_sphere_map(&m, out2, 1));
+    /* SPHERIZE_FLAG_NO_RELAX: no final phase of the optimizer */
+    CHECK(r.optimize_iterations == 0 && r.relax_moves == 0);
 
     /* an older, smaller report struct is filled field by field */
     {
@@ -483,6 +550,18 @@ static void test_map_success(void) {
                spherize_map(m.pos, 0, m.nv, m.tri, m.nt, NULL, out2, &small), SPHERIZE_OK, NULL);
         CHECK(small.struct_size == size);
         CHECK(small.input_vertices == 8 && small.input_faces == 12);
+        CHECK(bytes_equal((unsigned char *)&small + size, (unsigned char *)&pattern + size,
+                          sizeof small - size));
+    }
+
+    /* a report of the size before the fields added after the first release */
+    {
+        spherize_report small = sentinel_report(), pattern = sentinel_report();
+        size_t size = offsetof(spherize_report, stretch_efficiency);
+        small.struct_size = size;
+        EXPECT("map cube, report before stretch_efficiency",
+               spherize_map(m.pos, 0, m.nv, m.tri, m.nt, NULL, out2, &small), SPHERIZE_OK, NULL);
+        CHECK(small.input_vertices == 8 && small.time_total >= 0 && small.time_total < 60);
         CHECK(bytes_equal((unsigned char *)&small + size, (unsigned char *)&pattern + size,
                           sizeof small - size));
     }
@@ -737,6 +816,16 @@ static void test_null_and_bad_arguments(void) {
     BAD_OPTION(o.err = NAN, "err is NaN");
     BAD_OPTION(o.dist = -1, "dist is -1");
     BAD_OPTION(o.dist = INFINITY, "dist is inf");
+    BAD_OPTION(o.energy = 99, "energy is 99 but must be 0 (default), 1 (SPHERIZE_ENERGY_BALANCED), "
+                              "2 (SPHERIZE_ENERGY_CONFORMAL) or 3 (SPHERIZE_ENERGY_AUTHALIC)");
+    BAD_OPTION(o.energy = 4, "energy is 4");
+    BAD_OPTION(o.area_weight = -0.5, "area_weight is -0.5 but must be 0 (the energy's own weight) "
+                                     "or in (0, 1]");
+    BAD_OPTION(o.area_weight = 1.5, "area_weight is 1.5");
+    BAD_OPTION(o.area_weight = NAN, "area_weight is NaN");
+    BAD_OPTION(o.area_weight = -INFINITY, "area_weight is -inf");
+    BAD_OPTION((o.energy = SPHERIZE_ENERGY_CONFORMAL, o.area_weight = 1.0 + 1e-12),
+               "area_weight is 1.000000000001");
 #undef BAD_OPTION
 
     /* a bad report struct is refused before any work */
@@ -847,6 +936,54 @@ static void test_measure(void) {
     CHECK(isfinite(d.angle_sum) && d.angle_sum >= 0 && isfinite(d.area) && d.area >= 0);
     CHECK(isfinite(d.angle_mean) && d.angle_mean >= 0 && d.angle_mean <= d.angle_sum);
     CHECK(d.conformal_max >= d.conformal_mean);
+    CHECK(d.stretch_efficiency > 0 && d.stretch_efficiency <= 1);
+    CHECK(isfinite(d.area_ratio_std) && d.area_ratio_std >= 0);
+    /* the report of the map measured the same map */
+    {
+        spherize_report r = sentinel_report();
+        double s2[3 * MAXV];
+        EXPECT("map with report", spherize_map(m.pos, 0, m.nv, m.tri, m.nt, NULL, s2, &r),
+               SPHERIZE_OK, NULL);
+        CHECK(bytes_equal(s2, sphere, m.nv * 3 * sizeof(double)));
+        CHECK(fabs(r.stretch_efficiency - d.stretch_efficiency) <= 1e-12);
+        CHECK(fabs(r.area_ratio_std - d.area_ratio_std) <= 1e-12 * (1 + d.area_ratio_std));
+        CHECK(fabs(r.log_area_std - d.log_area_std) <= 1e-12 * (1 + d.log_area_std));
+    }
+    /* the identity of the cube: no stretch, every face keeps its share of the area */
+    {
+        spherize_distortion id = sentinel_distortion();
+        EXPECT("measure identity", spherize_measure(m.pos, 0, m.nv, m.tri, m.nt, m.pos, 0, &id),
+               SPHERIZE_OK, NULL);
+        CHECK(fabs(id.stretch_efficiency - 1.0) <= 1e-12 && id.stretch_efficiency <= 1.0);
+        CHECK(id.area_ratio_std >= 0 && id.area_ratio_std <= 1e-12);
+    }
+    /* the box [-2, 2] x [-1, 1]^2 onto the cube, by hand: the 4 triangles facing +-x keep
+     * their shape (L2^2 = 1, A_M = A_S = 2); the 8 others are stretched by diag(2, 1)
+     * (L2^2 = (4 + 1) / 2, A_M = 4, A_S = 2). L2^2 = (4*2*1 + 8*4*2.5) / 40 * 24 / 40 = 1.32,
+     * efficiency 25/33. Area ratios (2/24)/(2/40) = 5/3 (4 faces) and (2/24)/(4/40) = 5/6
+     * (8 faces): mean 10/9, standard deviation 5 / (9 sqrt 2). */
+    {
+        mesh box = cube();
+        spherize_distortion b = sentinel_distortion();
+        size_t v;
+        for (v = 0; v < box.nv; v++) box.pos[3 * v] *= 2.0;
+        EXPECT("measure box onto cube",
+               spherize_measure(box.pos, 0, box.nv, box.tri, box.nt, m.pos, 0, &b), SPHERIZE_OK,
+               NULL);
+        CHECK(fabs(b.stretch_efficiency - 25.0 / 33.0) <= 1e-14);
+        CHECK(fabs(b.area_ratio_std - 5.0 / (9.0 * sqrt(2.0))) <= 1e-14);
+    }
+    /* a struct of the size before stretch_efficiency: the new fields stay unwritten */
+    {
+        spherize_distortion small = sentinel_distortion(), pattern = sentinel_distortion();
+        size_t size = offsetof(spherize_distortion, stretch_efficiency);
+        small.struct_size = size;
+        EXPECT("measure, struct before stretch_efficiency",
+               spherize_measure(m.pos, 0, m.nv, m.tri, m.nt, sphere, 0, &small), SPHERIZE_OK, NULL);
+        CHECK(small.conformal_max == d.conformal_max);
+        CHECK(bytes_equal((unsigned char *)&small + size, (unsigned char *)&pattern + size,
+                          sizeof small - size));
+    }
     /* an older, smaller struct: only the fields that fit */
     {
         spherize_distortion small = sentinel_distortion(), pattern = sentinel_distortion();
