@@ -35,6 +35,8 @@ pub fn options_json(o: &Options) -> Value {
         "dist": o.dist,
         "curvature": curvature_name(o.curvature),
         "max_rounds": o.max_rounds,
+        "energy": o.energy.name(),
+        "area_weight": o.area_weight,
         "relax_sweeps": o.relax_sweeps,
         "alexa_iterations": o.alexa_iterations,
         "ignore_unreferenced": o.ignore_unreferenced,
@@ -75,6 +77,12 @@ pub fn report_json(r: &Report) -> Value {
         "time_relax": r.time_relax,
         "time_certify": r.time_certify,
         "time_total": r.time_total,
+        "stretch_efficiency": r.stretch_efficiency,
+        "area_ratio_std": r.area_ratio_std,
+        "log_area_std": r.log_area_std,
+        "area_weight": r.area_weight,
+        "optimize_levels": r.optimize_levels,
+        "optimize_iterations": r.optimize_iterations,
     })
 }
 

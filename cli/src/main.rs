@@ -12,7 +12,9 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
 
-use spherize::{Curvature, Mesh, Method, Options, Progress, Stage, Status, ValidateOptions};
+use spherize::{
+    Curvature, Energy, Mesh, Method, Options, Progress, Stage, Status, ValidateOptions,
+};
 use spherize_cli::io::{self, Format, MeshFile, ReadError, ReadOptions};
 use spherize_cli::{json, render, uv};
 
@@ -66,6 +68,16 @@ struct Cli {
     #[arg(long, value_enum, default_value_t = CurvatureArg::Ks)]
     curvature: CurvatureArg,
 
+    /// Step 5 and after: what the optimizer of the sphere embedding minimizes: angle and area
+    /// distortion together (area weight 0.5), angles only (0), or area (0.97)
+    #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
+    energy: EnergyArg,
+
+    /// Weight of area against angles in the optimizer's energy, from 0 (angles only) to 1
+    /// (area only), overriding the energy's own [default: the energy's]
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    area_weight: Option<f64>,
+
     /// Write the run's report (counts, distortion, time per stage) as JSON
     #[arg(long, value_name = "REPORT.json")]
     report: Option<PathBuf>,
@@ -103,6 +115,13 @@ enum MethodArg {
 enum CurvatureArg {
     K,
     Ks,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum EnergyArg {
+    Balanced,
+    Conformal,
+    Authalic,
 }
 
 /// A failure, with its exit code.
@@ -193,6 +212,12 @@ fn options(cli: &Cli) -> Result<Options, Failure> {
             CurvatureArg::K => Curvature::K,
             CurvatureArg::Ks => Curvature::Ks,
         },
+        energy: match cli.energy {
+            EnergyArg::Balanced => Energy::Balanced,
+            EnergyArg::Conformal => Energy::Conformal,
+            EnergyArg::Authalic => Energy::Authalic,
+        },
+        area_weight: cli.area_weight,
         ignore_unreferenced: cli.ignore_unreferenced,
         ..Options::default()
     };
@@ -549,21 +574,34 @@ fn run(cli: &Cli) -> Result<(), Failure> {
                 certificate.degree
             )
         };
-        let path = if opts.method == Method::Curvature {
-            format!(
-                "; path {}, {} collapses + {} fallback, {} splits",
-                json::path_name(r.path),
-                r.collapses,
-                r.fallback_collapses,
-                r.splits
+        let (energy, path) = if opts.method == Method::Curvature {
+            (
+                format!(
+                    ", {} energy (area weight {})",
+                    opts.energy.name(),
+                    r.area_weight
+                ),
+                format!(
+                    "; path {}, {} collapses + {} fallback, {} splits",
+                    json::path_name(r.path),
+                    r.collapses,
+                    r.fallback_collapses,
+                    r.splits
+                ),
             )
         } else {
-            String::new()
+            (String::new(), String::new())
         };
-        println!("map         {} method: {validity}{path}", comment_method);
+        println!("map         {comment_method} method{energy}: {validity}{path}");
         println!(
-            "distortion  D_A {:.6e} (sum), {:.6e} (mean per angle); D_S {:.6e}",
-            r.angle_distortion_sum, r.angle_distortion_mean, r.area_distortion
+            "distortion  D_A {:.6e} (sum), {:.6e} (mean per angle); D_S {:.6e}; \
+             stretch efficiency {:.4}, area ratio std {:.4}, log-area std {:.4}",
+            r.angle_distortion_sum,
+            r.angle_distortion_mean,
+            r.area_distortion,
+            r.stretch_efficiency,
+            r.area_ratio_std,
+            r.log_area_std
         );
         let stages = [
             ("validate", r.time_validate),

@@ -125,6 +125,21 @@ fn usage_errors_exit_2() {
         (&["m.off", "--render", "pic.jpg"][..], "--render pic.jpg"),
         (&["m.off", "--method", "foo"][..], "invalid value 'foo'"),
         (&["m.off", "--iterations", "lots"][..], "--iterations"),
+        (
+            &["m.off", "--energy", "harmonic"][..],
+            "invalid value 'harmonic'",
+        ),
+        (
+            &["m.off", "--area-weight", "1.5"][..],
+            "invalid option: area_weight is 1.5 but must be in [0, 1]",
+        ),
+        (
+            &["m.off", "--area-weight", "-0.5"][..],
+            "area_weight is -0.5",
+        ),
+        (&["m.off", "--area-weight", "NaN"][..], "area_weight is NaN"),
+        (&["m.off", "--area-weight", "inf"][..], "area_weight is inf"),
+        (&["m.off", "--area-weight", "half"][..], "--area-weight"),
         (&["m.off", "--no-such-flag"][..], "--no-such-flag"),
     ] {
         let o = run(d, args);
