@@ -32,7 +32,7 @@ import numpy as np
 
 from . import _native
 from ._native import library_path
-from .constants import HEADER_VERSION, Curvature, Flag, Method, Path, Stage
+from .constants import HEADER_VERSION, Curvature, Energy, Flag, Method, Path, Stage
 from .errors import (
     Cancelled,
     InternalError,
@@ -67,6 +67,7 @@ __all__ = [
     "Path",
     "Method",
     "Curvature",
+    "Energy",
     "Flag",
     "HEADER_VERSION",
     "SpherizeError",
@@ -124,6 +125,12 @@ class Report:
     time_relax: float
     time_certify: float
     time_total: float
+    stretch_efficiency: float
+    area_ratio_std: float
+    log_area_std: float
+    area_weight: float
+    optimize_levels: int
+    optimize_iterations: int
 
 
 @dataclass(frozen=True)
@@ -142,6 +149,8 @@ class Distortion:
     angle_error_mean_deg: float
     conformal_mean: float
     conformal_max: float
+    stretch_efficiency: float
+    area_ratio_std: float
 
 
 @dataclass(frozen=True)
@@ -253,6 +262,22 @@ def _enum_option(name: str, value, enum_cls) -> int:
     return _u32(name, value, 0)
 
 
+def _area_weight(value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidOptionError(
+            Status.INVALID_OPTION,
+            f"area_weight is {value!r} but must be a number in (0, 1] (None for the energy's own)",
+        )
+    w = float(value)
+    if w == 0:
+        raise InvalidOptionError(
+            Status.INVALID_OPTION,
+            "area_weight = 0 cannot be passed to the library (0 means the energy's own weight "
+            "in the C API); for angles only use energy='conformal'",
+        )
+    return w  # the library checks the range (and refuses NaN)
+
+
 class _Progress:
     """Wraps a Python callback for C. An exception inside it cancels the call;
     it is re-raised after the call returns."""
@@ -286,6 +311,8 @@ def _options(
     max_rounds=None,
     relax_sweeps=None,
     alexa_iterations=None,
+    energy=None,
+    area_weight=None,
     ignore_unreferenced=False,
     progress: Optional[_Progress] = None,
 ) -> _native.spherize_options:
@@ -321,6 +348,10 @@ def _options(
             o.relax_sweeps = relax_sweeps
     if alexa_iterations is not None:
         o.alexa_iterations = _u32("alexa_iterations", alexa_iterations, 1)
+    if energy is not None:
+        o.energy = _enum_option("energy", energy, Energy)
+    if area_weight is not None:
+        o.area_weight = _area_weight(area_weight)
     if ignore_unreferenced:
         flags |= Flag.IGNORE_UNREFERENCED
     o.flags = int(flags)
@@ -355,6 +386,8 @@ def map(
     max_rounds: Optional[int] = None,
     relax_sweeps: Optional[int] = None,
     alexa_iterations: Optional[int] = None,
+    energy: Union[str, int, Energy] = "balanced",
+    area_weight: Optional[float] = None,
     ignore_unreferenced: bool = False,
     progress: Optional[ProgressCallback] = None,
 ) -> tuple[np.ndarray, Report]:
@@ -371,7 +404,14 @@ def map(
     - ``iterations``: flattening iterations per round (default 1000);
       ``dist``: the flattening threshold (> 0, default 1e-4);
       ``curvature``: ``"ks"`` (default) or ``"k"``; ``max_rounds`` (default 20);
-      ``relax_sweeps`` (0: no relaxation; default 10); ``alexa_iterations``.
+      ``relax_sweeps`` (iterations of the optimizer's final phase on the full mesh;
+      0: none; default 10); ``alexa_iterations``.
+    - ``energy``: what the optimizer of the sphere embedding minimizes:
+      ``"balanced"`` (default; area and angles, area weight 0.5), ``"conformal"``
+      (angles only, 0) or ``"authalic"`` (area, 0.97), or an `Energy`.
+      ``area_weight``: overrides the energy's weight of area against angles, in
+      (0, 1]; None for the energy's own (for angles only use ``"conformal"``). The
+      weight used is ``report.area_weight``.
     - ``ignore_unreferenced``: accept vertices used by no face (mapped radially).
     - ``progress(fraction, stage) -> bool``: called during the run; a true
       result cancels it (`Cancelled`). An exception inside the callback
@@ -390,6 +430,8 @@ def map(
         max_rounds=max_rounds,
         relax_sweeps=relax_sweeps,
         alexa_iterations=alexa_iterations,
+        energy=energy,
+        area_weight=area_weight,
         ignore_unreferenced=ignore_unreferenced,
         progress=prog,
     )

@@ -59,6 +59,8 @@ class spherize_options(Structure):
         ("flags", c_uint32),
         ("progress", PROGRESS_FN),
         ("user_data", c_void_p),
+        ("energy", c_uint32),
+        ("area_weight", c_double),
     ]
 
 
@@ -96,6 +98,12 @@ class spherize_report(Structure):
         ("time_relax", c_double),
         ("time_certify", c_double),
         ("time_total", c_double),
+        ("stretch_efficiency", c_double),
+        ("area_ratio_std", c_double),
+        ("log_area_std", c_double),
+        ("area_weight", c_double),
+        ("optimize_levels", c_uint64),
+        ("optimize_iterations", c_uint64),
     ]
 
 
@@ -113,6 +121,8 @@ class spherize_distortion(Structure):
         ("angle_error_mean_deg", c_double),
         ("conformal_mean", c_double),
         ("conformal_max", c_double),
+        ("stretch_efficiency", c_double),
+        ("area_ratio_std", c_double),
     ]
 
 

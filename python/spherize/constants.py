@@ -1,10 +1,10 @@
-"""Constants of ``include/spherize.h``: methods, curvatures, flags, stages, paths."""
+"""Constants of ``include/spherize.h``: methods, curvatures, energies, flags, stages, paths."""
 
 from __future__ import annotations
 
 import enum
 
-__all__ = ["Method", "Curvature", "Flag", "Stage", "Path", "HEADER_VERSION"]
+__all__ = ["Method", "Curvature", "Energy", "Flag", "Stage", "Path", "HEADER_VERSION"]
 
 #: SPHERIZE_VERSION_MAJOR, _MINOR, _PATCH of the header this binding mirrors.
 HEADER_VERSION = (0, 1, 0)
@@ -25,6 +25,19 @@ class Curvature(enum.IntEnum):
     DEFAULT = 0
     KS = 1
     K = 2
+
+
+class Energy(enum.IntEnum):
+    """``spherize_options.energy`` (``SPHERIZE_ENERGY_*``): what the optimizer of the
+    sphere embedding minimizes."""
+
+    DEFAULT = 0
+    #: angle and area distortion together (area weight 0.5)
+    BALANCED = 1
+    #: angle distortion only (area weight 0)
+    CONFORMAL = 2
+    #: area preservation (area weight 0.97, with a small angle term against slivers)
+    AUTHALIC = 3
 
 
 class Flag(enum.IntFlag):

@@ -13,7 +13,7 @@ import pytest
 
 import spherize
 from spherize import _native
-from spherize.constants import Curvature, Flag, Method, Path as SpPath, Stage
+from spherize.constants import Curvature, Energy, Flag, Method, Path as SpPath, Stage
 
 from conftest import PYTHON_DIR
 
@@ -137,12 +137,25 @@ def test_constants_match_header(header_text):
     paths = header_enum(header_text, "spherize_path")
     assert paths == {f"SPHERIZE_PATH_{p.name}": int(p) for p in SpPath}
     d = header_defines(header_text)
-    for prefix, enum in [("METHOD", Method), ("CURVATURE", Curvature), ("FLAG", Flag)]:
+    for prefix, enum in [("METHOD", Method), ("CURVATURE", Curvature), ("ENERGY", Energy), ("FLAG", Flag)]:
         ours = {f"SPHERIZE_{prefix}_{m.name}": int(m) for m in enum}
         assert {k: v for k, v in d.items() if k.startswith(f"SPHERIZE_{prefix}_")} == ours
     assert (d["SPHERIZE_VERSION_MAJOR"], d["SPHERIZE_VERSION_MINOR"], d["SPHERIZE_VERSION_PATCH"]) == (
         spherize.HEADER_VERSION
     )
+
+
+def test_options_init_defaults_of_the_new_fields():
+    o = _native.spherize_options()
+    ctypes.memset(ctypes.byref(o), 0x5A, ctypes.sizeof(o))
+    assert _native.library().spherize_options_init(ctypes.byref(o), ctypes.sizeof(o)) == spherize.Status.OK
+    assert (o.energy, o.area_weight) == (Energy.BALANCED, 0.0)
+    # a struct of the size before `energy` (an older header): the new fields are not written
+    o = _native.spherize_options()
+    ctypes.memset(ctypes.byref(o), 0x5A, ctypes.sizeof(o))
+    before = _native.spherize_options.energy.offset
+    assert _native.library().spherize_options_init(ctypes.byref(o), before) == spherize.Status.OK
+    assert o.struct_size == before and o.energy == 0x5A5A5A5A
 
 
 def test_version():

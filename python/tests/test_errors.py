@@ -186,6 +186,16 @@ BAD_OPTIONS = [
     (dict(max_rounds=2**32), "max_rounds is 4294967296"),
     (dict(relax_sweeps=1.5), "relax_sweeps is 1.5"),
     (dict(dist=0.0), "dist = 0"),
+    (dict(energy=99), "energy is 99 but must be 0 (default), 1 (SPHERIZE_ENERGY_BALANCED)"),
+    (dict(energy="harmonic"), "energy is 'harmonic' but must be one of 'default', 'balanced'"),
+    (dict(energy=-1), "energy is -1"),
+    (dict(area_weight=-0.5), "area_weight is -0.5 but must be 0 (the energy's own weight) or in (0, 1]"),
+    (dict(area_weight=1.5), "area_weight is 1.5"),
+    (dict(area_weight=float("nan")), "area_weight is NaN"),
+    (dict(area_weight=0), "area_weight = 0 cannot be passed"),
+    (dict(area_weight=0.0, energy="authalic"), "energy='conformal'"),
+    (dict(area_weight="half"), "area_weight is 'half'"),
+    (dict(area_weight=True), "area_weight is True"),
 ]
 
 

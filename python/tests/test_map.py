@@ -114,6 +114,16 @@ def test_interleaved_vertex_buffer_is_passed_with_its_stride():
         dict(iterations=10, max_rounds=2, dist=1e-3),
         dict(method=spherize.Method.CURVATURE),
         dict(method="default"),
+        dict(energy="balanced"),
+        dict(energy="conformal"),
+        dict(energy="AUTHALIC"),
+        dict(energy="default"),
+        dict(energy=spherize.Energy.CONFORMAL),
+        dict(energy=3),
+        dict(area_weight=0.3),
+        dict(area_weight=1.0),
+        dict(area_weight=np.float32(0.75), energy="conformal"),
+        dict(area_weight=1, energy="authalic", relax_sweeps=0),
     ],
     ids=str,
 )
@@ -121,6 +131,11 @@ def test_options_are_accepted(options):
     v, f = bumpy_sphere(2)
     sphere, report = spherize.map(v, f, **options)
     assert_bijective_on_unit_sphere(sphere, f)
+    assert 0.0 <= report.area_weight <= 1.0
+    assert 0.0 < report.stretch_efficiency <= 1.0
+    assert report.area_ratio_std >= 0.0 and report.log_area_std >= 0.0
+    assert isinstance(report.optimize_levels, int) and isinstance(report.optimize_iterations, int)
+    assert report.optimize_iterations <= (options.get("relax_sweeps", 10) or 0)
     if options.get("err") == 0:
         assert report.collapses == 0
     if options.get("relax_sweeps") == 0:

@@ -48,6 +48,10 @@ def reference_distortion(mesh, sphere, t):
     jac = local_coords(sphere, t) @ np.linalg.inv(local_coords(mesh, t))
     sv = np.linalg.svd(jac, compute_uv=False)
     k = sv[:, 0] / sv[:, 1]
+    # Sander's L2 stretch of the inverse map (sphere -> mesh): singular values 1 / sv
+    l2_face = (sv[:, 0] ** -2 + sv[:, 1] ** -2) / 2
+    l2 = (np.sum(Am * l2_face) / Am.sum()) * (As.sum() / Am.sum())
+    ratio = (As / As.sum()) / (Am / Am.sum())
     return dict(
         angle_sum=np.sum(rel**2),
         angle_mean=np.mean(rel**2),
@@ -57,6 +61,8 @@ def reference_distortion(mesh, sphere, t):
         angle_error_mean_deg=np.degrees(np.mean(np.abs(am - as_))),
         conformal_mean=np.sum(Am * k) / Am.sum(),
         conformal_max=np.max(k),
+        stretch_efficiency=1 / l2,
+        area_ratio_std=np.std(ratio),
     )
 
 
@@ -69,6 +75,8 @@ def test_identity_is_distortion_free():
         assert abs(getattr(d, name)) < 1e-12, (name, getattr(d, name))
     assert d.conformal_mean == pytest.approx(1.0, abs=1e-12)
     assert d.conformal_max == pytest.approx(1.0, abs=1e-12)
+    assert d.stretch_efficiency == pytest.approx(1.0, abs=1e-12) and d.stretch_efficiency <= 1.0
+    assert abs(d.area_ratio_std) < 1e-12
 
 
 def test_similarity_is_distortion_free_and_sphere_need_not_be_unit():
@@ -82,6 +90,7 @@ def test_similarity_is_distortion_free_and_sphere_need_not_be_unit():
     # sigma_max / sigma_min from (sqrt(F + 2D) +- sqrt(F - 2D)) / 2 (F = |J|^2, D = det J)
     # carries an error of order sqrt(machine epsilon) ~ 1.5e-8 when F - 2D is ~0.
     assert d.conformal_max == pytest.approx(1.0, abs=1e-7)
+    assert d.stretch_efficiency == pytest.approx(1.0, abs=1e-12) and d.area_ratio_std < 1e-12
 
 
 def test_mirror_flips_every_face():
@@ -106,12 +115,21 @@ def test_degenerate_faces_are_counted_not_refused():
     assert d.degenerate == around
 
 
+def test_collapsed_sphere_gives_the_documented_nans():
+    v, f = icosphere(1)
+    d = spherize.measure(v, f, np.tile([0.0, 0.0, 1.0], (len(v), 1)))
+    assert d.degenerate == len(f)
+    for name in ["stretch_efficiency", "area_ratio_std", "log_area_std", "angle_mean", "area"]:
+        assert np.isnan(getattr(d, name)), name
+
+
 def test_stretched_mesh_matches_the_header_formulas():
     v, f = icosphere(2)
     mesh = v * (2.0, 1.0, 0.5)
     d = spherize.measure(mesh, f, v)
     ref = reference_distortion(mesh, v, f)
     assert ref["angle_sum"] > 1e-3  # a real distortion, not a trivial zero
+    assert ref["stretch_efficiency"] < 0.9 and ref["area_ratio_std"] > 0.1
     for name, value in ref.items():
         assert getattr(d, name) == pytest.approx(value, rel=1e-9, abs=1e-12), name
     assert (d.flipped, d.degenerate, d.covering_degree) == (0, 0, 1)
@@ -135,3 +153,6 @@ def test_report_distortion_matches_measure_of_the_map():
     assert report.angle_distortion_sum == pytest.approx(d.angle_sum, rel=1e-9, abs=1e-15)
     assert report.angle_distortion_mean == pytest.approx(d.angle_mean, rel=1e-9, abs=1e-15)
     assert report.area_distortion == pytest.approx(d.area, rel=1e-9, abs=1e-15)
+    for name in ["stretch_efficiency", "area_ratio_std", "log_area_std"]:
+        assert getattr(report, name) == pytest.approx(getattr(d, name), rel=1e-9, abs=1e-15), name
+    assert 0 < d.stretch_efficiency < 1
