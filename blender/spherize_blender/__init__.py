@@ -198,6 +198,32 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
         ],
         default="KS",
     )
+    energy: EnumProperty(
+        name="Energy",
+        description="What the optimizer of the sphere embedding minimizes",
+        items=[
+            ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.5)"),
+            ("CONFORMAL", "Conformal", "Angle distortion only (area weight 0): as conformal as "
+             "bijectivity allows"),
+            ("AUTHALIC", "Authalic", "Area preservation (area weight 0.97; a small angle term "
+             "keeps triangles healthy)"),
+        ],
+        default="BALANCED",
+    )
+    custom_area_weight: BoolProperty(
+        name="Custom Area Weight",
+        description="Use the area weight below instead of the energy's own",
+        default=False,
+    )
+    area_weight: FloatProperty(
+        name="Area Weight",
+        description="Weight of area against angles in the optimizer's energy, from 0 (angles "
+        "only, the conformal energy) to 1 (area only); used when Custom Area Weight is on",
+        default=0.5,
+        min=0.0,
+        max=1.0,
+        precision=3,
+    )
     radius: FloatProperty(
         name="Radius", description="Radius of the sphere in the shape key", default=1.0, min=1e-6
     )
@@ -229,6 +255,15 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
             if edit:
                 bpy.ops.object.mode_set(mode="EDIT")
 
+    def energy_options(self):
+        """The ``energy`` and ``area_weight`` arguments of ``spherize.map``. A custom weight
+        of 0 is the conformal energy (the library's 0 means "the energy's own weight")."""
+        if not self.custom_area_weight:
+            return self.energy.lower(), None
+        if self.area_weight <= 0.0:
+            return "conformal", None
+        return self.energy.lower(), float(self.area_weight)
+
     def _spherize(self, context, obj, sp):
         mesh = obj.data
         positions, triangles = mesh_arrays(mesh)
@@ -238,6 +273,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
             wm.progress_update(int(100 * (int(stage) + fraction) / _STAGES))
             return False
 
+        energy, area_weight = self.energy_options()
         wm.progress_begin(0, 100)
         try:
             sphere, report = sp.map(
@@ -247,6 +283,8 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
                 err=self.err,
                 iterations=self.iterations,
                 curvature=self.curvature.lower(),
+                energy=energy,
+                area_weight=area_weight,
                 ignore_unreferenced=self.ignore_loose,
                 progress=progress,
             )
@@ -277,10 +315,16 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
             if write_uv_map(mesh, uv) is None:
                 self.report({"WARNING"}, 'no room for the "Sphere" UV map (8 UV maps at most)')
         loose = f", {report.unreferenced_vertices} loose vertices placed radially" if report.unreferenced_vertices else ""
+        optimizer = (
+            f"{energy} energy, area weight {report.area_weight:.3g}, "
+            if self.method == "CURVATURE"
+            else ""
+        )
         self.report(
             {"INFO"},
             f"Spherize: {report.input_vertices} vertices, {report.input_faces} triangles "
-            f"in {report.time_total:.3f} s{loose}",
+            f"in {report.time_total:.3f} s{loose}; {optimizer}"
+            f"stretch efficiency {report.stretch_efficiency:.3f}",
         )
         return {"FINISHED"}
 

@@ -277,6 +277,62 @@ def inward_wound_mesh_keeps_its_winding():
 
 
 @case
+def energy_and_area_weight_reach_the_library():
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3, radius=1.0)
+    obj = bpy.context.active_object
+    set_positions(obj, positions_of(obj.data) * (1.5, 1.0, 0.7))
+    original = positions_of(obj.data)
+    sp = spherize_blender.import_spherize()
+    t = loop_triangles(obj.data)
+    # Record what the operator passes to spherize.map (the add-on's own spherize module).
+    calls = []
+    real_map = sp.map
+
+    def recording_map(*args, **kwargs):
+        calls.append(kwargs)
+        result = real_map(*args, **kwargs)
+        calls[-1] = (kwargs, result[1])
+        return result
+
+    sp.map = recording_map
+    try:
+        for props, energy, weight in [
+            ({}, "balanced", None),
+            ({"energy": "CONFORMAL"}, "conformal", None),
+            ({"energy": "AUTHALIC"}, "authalic", None),
+            ({"energy": "AUTHALIC", "area_weight": 0.3}, "authalic", None),  # box unticked
+            ({"energy": "AUTHALIC", "custom_area_weight": True, "area_weight": 0.3}, "authalic", 0.3),
+            ({"custom_area_weight": True, "area_weight": 1.0}, "balanced", 1.0),
+            # 0 is angles only: the conformal energy (the library's 0 is "the energy's own")
+            ({"energy": "AUTHALIC", "custom_area_weight": True, "area_weight": 0.0}, "conformal", None),
+        ]:
+            calls.clear()
+            assert spherize_active(**props) == {"FINISHED"}, props
+            assert len(calls) == 1, (props, calls)
+            kwargs, report = calls[0]
+            assert kwargs["energy"] == energy, (props, kwargs)
+            if weight is None:
+                assert kwargs["area_weight"] is None, (props, kwargs)
+            else:
+                assert abs(kwargs["area_weight"] - weight) < 1e-6, (props, kwargs)
+            assert 0.0 <= report.area_weight <= 1.0, report
+            assert 0.0 < report.stretch_efficiency <= 1.0, report
+            sphere, _ = check_sphere_key(obj, original)
+            # The key holds what the library computes with these options (float32).
+            ref, _ = real_map(
+                original, t, ignore_unreferenced=True, energy=energy, area_weight=kwargs["area_weight"]
+            )
+            assert np.abs(sphere - ref).max() < 1e-6, props
+    finally:
+        sp.map = real_map
+    # The operator's properties as Blender sees them: the weight is held in [0, 1].
+    rna = bpy.ops.object.spherize.get_rna_type().properties
+    assert [i.identifier for i in rna["energy"].enum_items] == ["BALANCED", "CONFORMAL", "AUTHALIC"]
+    assert rna["energy"].default == "BALANCED" and rna["custom_area_weight"].default is False
+    assert (rna["area_weight"].hard_min, rna["area_weight"].hard_max) == (0.0, 1.0)
+
+
+@case
 def edit_mode_is_restored():
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2, radius=1.0)
     obj = bpy.context.active_object
