@@ -130,7 +130,7 @@ impl Default for ReinsertOptions {
     fn default() -> Self {
         ReinsertOptions {
             local_rounds: 1,
-            neighbours: 4,
+            neighbours: 0,
             area_blend: 0.3,
             halvings: 6,
             eps_halvings: 64,
@@ -138,7 +138,7 @@ impl Default for ReinsertOptions {
             target_first: true,
             move_kept: true,
             level_sweeps: 1,
-            level_ratio: 1.5,
+            level_ratio: 2.0,
             area_weight: 0.75,
             level_min_angle_deg: 3.0,
             mobius: true,

@@ -115,9 +115,9 @@ pub fn reference_cots(p0: DVec3, p1: DVec3, p2: DVec3, min_angle: f64) -> [f64; 
 /// area vector `n`, `C = sum_i cot_i |e_i|^2`, and the numerator `N` and
 /// denominator `D` of the spherical area `2 atan2(N, D)` (Van Oosterom and
 /// Strackee: `N = det(p0, p1, p2)`, `D = 1 + p0.p1 + p1.p2 + p2.p0`).
-/// `None` when the face is not positive: `N <= 0`, except for a face of
-/// nearly half the sphere (`D < 0`), where `N` is tiny, its sign in
-/// floating point is not to be trusted and the exact predicate decides.
+/// `None` when the face is not positive. Where `N <= 0` in floating point
+/// the exact predicate decides, and a positive face gets the least positive
+/// `N` (a face of nearly half the sphere, `D < 0`: `N = 0`, half the sphere).
 struct Parts {
     n: DVec3,
     c: f64,
@@ -133,11 +133,15 @@ fn parts(p: &[DVec3; 3], r: &FaceRef) -> Option<Parts> {
     let mut num = p[0].dot(p[1].cross(p[2]));
     let den = 1.0 + p[0].dot(p[1]) + p[1].dot(p[2]) + p[2].dot(p[0]);
     if !(num > 0.0) {
-        if den < 0.0 && orient_origin(p[0], p[1], p[2]) == 1 {
-            num = 0.0;
-        } else {
+        if orient_origin(p[0], p[1], p[2]) != 1 {
             return None;
         }
+        // Positive, but too thin (or too close to half the sphere) for
+        // the sign of N in floating point: nearly half the sphere, or a
+        // sliver with a tiny but positive area, whose huge energy pushes
+        // it open (rather than an infinite one that would freeze its
+        // corners).
+        num = if den < 0.0 { 0.0 } else { 1e-300 };
     }
     if !(n.length_squared() > 0.0) {
         return None;
@@ -220,6 +224,67 @@ pub fn face_gradient_first(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<(f
     Some((energy, dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph))
 }
 
+/// The energy of a face, its (Euclidean) gradient with respect to the
+/// first corner and an approximation of its Hessian in the tangent basis
+/// `(t1, t2)` at that corner, as `[h11, h12, h22]`: exact for the angle
+/// term, Gauss-Newton for the area term (the term with the second
+/// derivative of the spherical area is left out) and for their product.
+/// `None` where the energy is infinite.
+#[inline]
+pub fn face_newton_first(
+    p: &[DVec3; 3],
+    r: &FaceRef,
+    w: Weights,
+    t1: DVec3,
+    t2: DVec3,
+) -> Option<(f64, DVec3, [f64; 3])> {
+    let q = parts(p, r)?;
+    let len = q.n.length();
+    let chord = 0.5 * len;
+    let target = FOUR_PI * r.share;
+    let sph = 2.0 * q.num.atan2(q.den);
+    let ratio = sph / target;
+    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
+    let energy = r.share * (w.angle * m + w.area * a + w.product * m * a);
+    let km = r.share * (w.angle + w.product * a);
+    let ka = r.share * (w.area + w.product * m);
+    let e = q.e;
+    let nh = q.n / len;
+    // First derivatives of C, the chord area A and the spherical area S.
+    let dc = 2.0 * r.cot[1] * e[1] - 2.0 * r.cot[2] * e[2];
+    let da = 0.5 * nh.cross(e[0]);
+    let k = 2.0 / (q.num * q.num + q.den * q.den);
+    let ds = k * (q.den * p[1].cross(p[2]) - q.num * (p[1] + p[2]));
+    let dm = dc / (4.0 * chord) - q.c * da / (4.0 * chord * chord);
+    let dr = 0.5 * (1.0 / target - target / (sph * sph)) * ds;
+    let grad = km * dm + ka * dr;
+    // Second derivatives, in the tangent basis.
+    let (c1, c2) = ([dc.dot(t1), dc.dot(t2)], [da.dot(t1), da.dot(t2)]);
+    let st = [ds.dot(t1), ds.dot(t2)];
+    let u = p[1] - p[2];
+    let (k1, k2) = (t1.cross(u), t2.cross(u));
+    let (n1, n2) = (nh.dot(k1), nh.dot(k2));
+    let ha = [
+        (k1.dot(k1) - n1 * n1) / (4.0 * chord),
+        (k1.dot(k2) - n1 * n2) / (4.0 * chord),
+        (k2.dot(k2) - n2 * n2) / (4.0 * chord),
+    ];
+    let hc = 2.0 * (r.cot[1] + r.cot[2]);
+    let (a1, a2, a3) = (4.0 * chord, 4.0 * chord * chord, 2.0 * chord * chord * chord);
+    let hm = |i: usize, j: usize, h_a: f64| {
+        let delta = if i == j { 1.0 } else { 0.0 };
+        hc * delta / a1 - (c1[i] * c2[j] + c2[i] * c1[j]) / a2 + q.c * c2[i] * c2[j] / a3
+            - q.c * h_a / a2
+    };
+    let gs = target / (sph * sph * sph);
+    let h = [
+        km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0],
+        km * hm(0, 1, ha[1]) + ka * gs * st[0] * st[1],
+        km * hm(1, 1, ha[2]) + ka * gs * st[1] * st[1],
+    ];
+    Some((energy, grad, h))
+}
+
 const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
 
 /// Total chord area of the faces.
@@ -262,6 +327,31 @@ mod tests {
                     assert!((fd - g[i].dot(axis)).abs() < 1e-6 * (1.0 + fd.abs()), "{fd} {}", g[i].dot(axis));
                 }
             }
+        }
+    }
+
+    #[test]
+    fn newton_hessian_of_the_angle_term_matches_finite_differences() {
+        let p = tri();
+        let r = FaceRef {
+            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
+            share: 0.3,
+        };
+        let w = Weights { angle: 1.0, area: 0.0, product: 0.0 };
+        let (t1, t2) = p[0].any_orthonormal_pair();
+        let (e, g, h) = face_newton_first(&p, &r, w, t1, t2).unwrap();
+        let (e1, g1) = face_gradient_first(&p, &r, w).unwrap();
+        assert!((e - e1).abs() < 1e-14 && (g - g1).length() < 1e-12);
+        // Euclidean second derivatives of the energy along t1, t2 (moving p0 off the sphere).
+        let hd = 1e-5;
+        let grad_at = |d: DVec3| {
+            let mut q = p;
+            q[0] += d;
+            face_gradient_first(&q, &r, w).unwrap().1
+        };
+        let fd = |a: DVec3, b: DVec3| (grad_at(hd * b).dot(a) - grad_at(-hd * b).dot(a)) / (2.0 * hd);
+        for (x, y) in [(fd(t1, t1), h[0]), (fd(t1, t2), h[1]), (fd(t2, t2), h[2])] {
+            assert!((x - y).abs() < 1e-5 * (1.0 + x.abs()), "{x} {y}");
         }
     }
 

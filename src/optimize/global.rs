@@ -79,24 +79,8 @@ pub struct Global {
 
 impl Global {
     pub fn new(n: usize, tris: &[[u32; 3]]) -> Global {
-        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(6 * tris.len());
-        for t in tris {
-            for i in 0..3 {
-                let (a, b) = (t[i], t[(i + 1) % 3]);
-                pairs.push((a, b));
-                pairs.push((b, a));
-            }
-        }
-        pairs.par_sort_unstable();
-        pairs.dedup();
-        let mut offsets = vec![0u32; n + 1];
-        for &(a, _) in &pairs {
-            offsets[a as usize + 1] += 1;
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let nbrs = pairs.into_iter().map(|(_, b)| b).collect();
+        // The corners of each vertex, then its neighbours from them (each
+        // neighbour of a closed fan appears twice: sorted and deduplicated).
         let mut corner_offsets = vec![0u32; n + 1];
         for &v in tris.iter().flatten() {
             corner_offsets[v as usize + 1] += 1;
@@ -111,6 +95,29 @@ impl Global {
                 corners[fill[v as usize] as usize] = (3 * f + i) as u32;
                 fill[v as usize] += 1;
             }
+        }
+        drop(fill);
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0u32);
+        let mut nbrs: Vec<u32> = Vec::with_capacity(3 * tris.len());
+        for v in 0..n {
+            let start = nbrs.len();
+            for &c in &corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize] {
+                let t = tris[c as usize / 3];
+                let i = c as usize % 3;
+                nbrs.push(t[(i + 1) % 3]);
+                nbrs.push(t[(i + 2) % 3]);
+            }
+            nbrs[start..].sort_unstable();
+            let mut w = start;
+            for r in start..nbrs.len() {
+                if r == start || nbrs[r] != nbrs[w - 1] {
+                    nbrs[w] = nbrs[r];
+                    w += 1;
+                }
+            }
+            nbrs.truncate(w);
+            offsets.push(nbrs.len() as u32);
         }
         let z = vec![DVec3::ZERO; n];
         Global {
@@ -256,18 +263,36 @@ impl Global {
             self.x.iter_mut().for_each(|x| *x = DVec3::ZERO);
             return (false, e0);
         }
-        // The cubic bound.
+        // The cubic bound: a bracket [hi / 3, hi] of each face's root
+        // first (cheap), then the root itself only for the faces whose
+        // bracket reaches below the smallest `hi`, the only ones that can
+        // hold the smallest root.
         let dir = &self.p;
+        let coeffs = |t: &[u32; 3]| {
+            let [pi, pj, pk] = t.map(|v| pos[v as usize]);
+            let [di, dj, dk] = t.map(|v| dir[v as usize]);
+            let c0 = pi.dot(pj.cross(pk));
+            let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
+            let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
+            let c3 = di.dot(dj.cross(dk));
+            (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
+        };
+        self.fe
+            .par_iter_mut()
+            .zip(tris.par_iter())
+            .for_each(|(h, t)| {
+                let (c0, c1, c2, c3) = coeffs(t);
+                *h = root_bracket(c0, c1, c2, c3);
+            });
+        let hi_min = self.fe.par_iter().copied().reduce(|| f64::INFINITY, f64::min);
+        let brackets = &self.fe;
         let t_max = tris
             .par_iter()
-            .map(|t| {
-                let [pi, pj, pk] = t.map(|v| pos[v as usize]);
-                let [di, dj, dk] = t.map(|v| dir[v as usize]);
-                let c0 = pi.dot(pj.cross(pk));
-                let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
-                let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
-                let c3 = di.dot(dj.cross(dk));
-                safe_root(c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
+            .zip(brackets.par_iter())
+            .filter(|(_, h)| **h / 3.0 <= hi_min)
+            .map(|(t, _)| {
+                let (c0, c1, c2, c3) = coeffs(t);
+                safe_root(c0, c1, c2, c3)
             })
             .reduce(|| f64::INFINITY, f64::min);
         let mut t = (0.8 * t_max).min(4.0 * self.t_last);
@@ -309,26 +334,38 @@ impl Global {
     }
 }
 
-/// The positive root of `c0 + c1 t + c2 t^2 + c3 t^3` with `c0 > 0` and
-/// `c1, c2, c3 <= 0` (a decreasing function of `t > 0`), from below:
-/// bisection on a bracket, so the value returned has the polynomial
-/// positive. Infinite when every coefficient is zero.
-fn safe_root(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
+/// For `c0 > 0` and `c1, c2, c3 <= 0`: the smallest `t` at which one of
+/// the negative terms alone reaches `c0`. The polynomial's positive root
+/// lies in `[hi / 3, hi]` (at `hi / 3` each term is at most `c0 / 3`, and
+/// smaller for the higher powers). 0 when `c0 <= 0`; infinite when every
+/// other coefficient is zero.
+fn root_bracket(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
     if !(c0 > 0.0) {
         return 0.0;
     }
-    if c1 == 0.0 && c2 == 0.0 && c3 == 0.0 {
-        return f64::INFINITY;
+    let mut hi = f64::INFINITY;
+    if c1 < 0.0 {
+        hi = hi.min(c0 / -c1);
+    }
+    if c2 < 0.0 {
+        hi = hi.min((c0 / -c2).sqrt());
+    }
+    if c3 < 0.0 {
+        hi = hi.min((c0 / -c3).cbrt());
+    }
+    hi
+}
+
+/// The positive root of `c0 + c1 t + c2 t^2 + c3 t^3` with `c0 > 0` and
+/// `c1, c2, c3 <= 0` (a decreasing function of `t > 0`), from below:
+/// bisection on the bracket of [`root_bracket`], so the value returned has
+/// the polynomial positive. Infinite when every coefficient but `c0` is zero.
+fn safe_root(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
+    let mut hi = root_bracket(c0, c1, c2, c3);
+    if !(hi > 0.0 && hi.is_finite()) {
+        return hi;
     }
     let f = |t: f64| c0 + t * (c1 + t * (c2 + t * c3));
-    // Each negative term alone reaches c0 at its own t; the root is below the smallest.
-    let mut hi = f64::INFINITY;
-    for (c, k) in [(c1, 1.0), (c2, 2.0), (c3, 3.0)] {
-        if c < 0.0 {
-            hi = hi.min((c0 / -c).powf(1.0 / k));
-        }
-    }
-    // The root is at least a third of that: at hi/3 each term is at most c0/3.
     let mut lo = hi / 3.0;
     if !(f(lo) > 0.0) {
         return 0.0;

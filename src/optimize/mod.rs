@@ -388,8 +388,8 @@ pub fn optimize(
 /// its input angle: its term in eq. 5 is then at least (CRUSHED - 1)^2.
 const CRUSHED: f64 = 2.0;
 /// Sweeps of the crushed-face phase, and its budget of vertex visits per vertex of the mesh.
-const CRUSHED_SWEEPS: u32 = 40;
-const CRUSHED_BUDGET: f64 = 2.0;
+const CRUSHED_SWEEPS: u32 = 20;
+const CRUSHED_BUDGET: f64 = 0.5;
 
 /// Faces with a crushed corner (planar angles of the sphere mesh and of the input).
 fn crushed(sphere: &[DVec3], reference: &[DVec3], tris: &[[u32; 3]], f: usize) -> bool {

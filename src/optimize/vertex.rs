@@ -13,7 +13,7 @@
 
 use glam::DVec3;
 
-use super::energy::{FaceRef, Weights, face_gradient_first};
+use super::energy::{FaceRef, Weights, face_newton_first};
 use super::guard::{positive, unit};
 
 /// One face `(v, a, b)` of a star: the opposite edge and the reference,
@@ -23,19 +23,6 @@ pub struct StarFace {
     pub a: u32,
     pub b: u32,
     pub r: FaceRef,
-}
-
-/// Energy and gradient (3D, at `q`) of a star; `None` if a face is not positive.
-#[inline]
-fn star_gradient(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> Option<(f64, DVec3)> {
-    let (mut e, mut g) = (0.0, DVec3::ZERO);
-    for f in star {
-        let p = [q, sphere[f.a as usize], sphere[f.b as usize]];
-        let (fe, fg) = face_gradient_first(&p, &f.r, w)?;
-        e += fe;
-        g += fg;
-    }
-    Some((e, g))
 }
 
 #[inline]
@@ -53,7 +40,7 @@ fn star_energy(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> f64
 
 /// A vertex is left where it is when the first-order gain of a move across
 /// a tenth of its star is below this fraction of the star's energy.
-const CONVERGED: f64 = 1e-5;
+const CONVERGED: f64 = 1e-4;
 
 /// Halvings of the step before a vertex is left where it is.
 const HALVINGS: u32 = 12;
@@ -63,39 +50,31 @@ const HALVINGS: u32 = 12;
 /// of every face of the star, or `None` when no step of the line search
 /// both decreased the energy and passed the check.
 pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> Option<DVec3> {
-    let (e0, g) = star_gradient(q, star, sphere, w)?;
     let (t1, t2) = q.any_orthonormal_pair();
+    let (mut e0, mut g, mut h) = (0.0, DVec3::ZERO, [0.0; 3]);
+    let mut near = f64::INFINITY;
+    for f in star {
+        let (pa, pb) = (sphere[f.a as usize], sphere[f.b as usize]);
+        let (fe, fg, fh) = face_newton_first(&[q, pa, pb], &f.r, w, t1, t2)?;
+        e0 += fe;
+        g += fg;
+        for i in 0..3 {
+            h[i] += fh[i];
+        }
+        near = near.min((pa - q).length_squared());
+    }
     let g2 = [g.dot(t1), g.dot(t2)];
     if !(g2[0] * g2[0] + g2[1] * g2[1] > 0.0) || !e0.is_finite() {
         return None;
-    }
-    let mut near = f64::INFINITY;
-    for f in star {
-        near = near.min((sphere[f.a as usize] - q).length_squared());
     }
     // Converged: a move across a tenth of the star would gain too little.
     if (g2[0] * g2[0] + g2[1] * g2[1]).sqrt() * 0.1 * near.sqrt() < CONVERGED * e0 {
         return None;
     }
-    // A finite-difference Hessian in the tangent plane, at a scale well
-    // inside the star.
-    let h = 1e-4 * near.sqrt();
-    let mut hess = [[0.0; 2]; 2];
-    let mut fd_ok = h > 0.0;
-    for (j, t) in [t1, t2].into_iter().enumerate() {
-        if !fd_ok {
-            break;
-        }
-        match unit(q + h * t).and_then(|qh| star_gradient(qh, star, sphere, w)) {
-            Some((_, gh)) => {
-                hess[0][j] = (gh.dot(t1) - g2[0]) / h;
-                hess[1][j] = (gh.dot(t2) - g2[1]) / h;
-            }
-            None => fd_ok = false,
-        }
-    }
-    let (mut a, b, mut c) = (hess[0][0], 0.5 * (hess[0][1] + hess[1][0]), hess[1][1]);
-    let step2 = if fd_ok && a.is_finite() && b.is_finite() && c.is_finite() {
+    // On the sphere, the Hessian along the retraction gains -(g . q) I.
+    let curv = g.dot(q);
+    let (mut a, b, mut c) = (h[0] - curv, h[1], h[2] - curv);
+    let step2 = if a.is_finite() && b.is_finite() && c.is_finite() {
         // Make it positive definite: shift the smaller eigenvalue up to a
         // fraction of the larger.
         let mean = 0.5 * (a + c);
