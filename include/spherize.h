@@ -22,6 +22,9 @@
  *   of threads, on the same or different inputs (inputs are read only). The
  *   library has no global mutable state except the last error message, which
  *   is per thread. Concurrent calls must not share output buffers.
+ *   spherize_map runs its optimizer on a pool of threads of its own
+ *   (spherize_options.threads; the map does not depend on their number);
+ *   the progress callback is still called on the calling thread.
  * - A panic inside the library is caught and returned as SPHERIZE_PANIC.
  */
 
@@ -93,7 +96,7 @@
 
 /**
  * `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
- * step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.5).
+ * step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.75).
  */
 #define SPHERIZE_ENERGY_BALANCED 1
 
@@ -130,6 +133,11 @@
  * `spherize_options.relax_sweeps` is then ignored.
  */
 #define SPHERIZE_FLAG_NO_RELAX 4
+
+/**
+ * Largest `spherize_options.threads` accepted.
+ */
+#define SPHERIZE_MAX_THREADS 1024
 
 /**
  * Result of every exported call. `SPHERIZE_OK` is zero; every other value is
@@ -375,8 +383,9 @@ typedef struct spherize_options {
     uint32_t max_rounds;
     /**
      * After step 5: iterations of the optimizer's final phase on the full mesh (each a
-     * global, preconditioned step over all vertices, then a local sweep; every move keeps
-     * the map bijective). 0: the default 10. For none set `SPHERIZE_FLAG_NO_RELAX` (the
+     * global, preconditioned step over all vertices, then a local sweep, until the energy
+     * gains less than 1e-4 of itself), then local sweeps around crushed faces; every move
+     * keeps the map bijective. 0: the default 4. For none set `SPHERIZE_FLAG_NO_RELAX` (the
      * levels of step 5 are still optimized). The name is that of the relaxation the
      * optimizer replaced.
      */
@@ -407,11 +416,18 @@ typedef struct spherize_options {
     /**
      * Weight of area against angles in the optimizer's energy, overriding the energy's own:
      * in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
-     * 0: the weight of `energy` (0.5 balanced, 0 conformal, 0.97 authalic); for exactly 0
+     * 0: the weight of `energy` (0.75 balanced, 0 conformal, 0.97 authalic); for exactly 0
      * choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
      * `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
      */
     double area_weight;
+    /**
+     * Threads of the optimizer (step 5 and after); 0: one per core (the default). The map is
+     * the same, bit for bit, for any number. At most `SPHERIZE_MAX_THREADS` (1024); more is
+     * refused with `SPHERIZE_INVALID_OPTION`. A struct from an older header, which ends
+     * before this field, gets the default.
+     */
+    uint32_t threads;
 } spherize_options;
 
 /**
@@ -671,8 +687,9 @@ extern "C" {
  * Fills `options` with the defaults, field by field for the first `struct_size` bytes, and
  * sets `options->struct_size = struct_size`. Pass `sizeof *options`. The defaults: method
  * `SPHERIZE_METHOD_CURVATURE`, curvature `SPHERIZE_CURVATURE_KS`, err 0.05, dist 1e-4,
- * iterations 1000, max_rounds 20, relax_sweeps 10, alexa_iterations 10000, flags 0, no
- * progress callback, energy `SPHERIZE_ENERGY_BALANCED`, area_weight 0 (the energy's own).
+ * iterations 1000, max_rounds 20, relax_sweeps 4, alexa_iterations 10000, flags 0, no
+ * progress callback, energy `SPHERIZE_ENERGY_BALANCED`, area_weight 0 (the energy's own),
+ * threads 0 (one per core).
  *
  * Returns `SPHERIZE_NULL_ARGUMENT` when `options` is NULL, `SPHERIZE_INVALID_OPTION` when
  * `struct_size` is smaller than `sizeof(size_t)` or larger than the library's struct (a

@@ -60,7 +60,7 @@ pub const SPHERIZE_CURVATURE_K: u32 = 2;
 /// `spherize_options.energy`: the default energy (`SPHERIZE_ENERGY_BALANCED`).
 pub const SPHERIZE_ENERGY_DEFAULT: u32 = 0;
 /// `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
-/// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.5).
+/// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.75).
 pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
 /// `spherize_options.energy`: the optimizer minimizes angle distortion only (area weight 0):
 /// a map as conformal as bijectivity allows.
@@ -82,6 +82,9 @@ pub const SPHERIZE_FLAG_NO_SIMPLIFY: u32 = 2;
 /// (`relax_sweeps` = 0 exactly; the levels of step 5 are still optimized).
 /// `spherize_options.relax_sweeps` is then ignored.
 pub const SPHERIZE_FLAG_NO_RELAX: u32 = 4;
+
+/// Largest `spherize_options.threads` accepted.
+pub const SPHERIZE_MAX_THREADS: u32 = 1024;
 
 const KNOWN_FLAGS: u32 =
     SPHERIZE_FLAG_IGNORE_UNREFERENCED | SPHERIZE_FLAG_NO_SIMPLIFY | SPHERIZE_FLAG_NO_RELAX;
@@ -123,8 +126,9 @@ pub struct spherize_options {
     /// still fail visibility. 0: the default 20.
     pub max_rounds: u32,
     /// After step 5: iterations of the optimizer's final phase on the full mesh (each a
-    /// global, preconditioned step over all vertices, then a local sweep; every move keeps
-    /// the map bijective). 0: the default 10. For none set `SPHERIZE_FLAG_NO_RELAX` (the
+    /// global, preconditioned step over all vertices, then a local sweep, until the energy
+    /// gains less than 1e-4 of itself), then local sweeps around crushed faces; every move
+    /// keeps the map bijective. 0: the default 4. For none set `SPHERIZE_FLAG_NO_RELAX` (the
     /// levels of step 5 are still optimized). The name is that of the relaxation the
     /// optimizer replaced.
     pub relax_sweeps: u32,
@@ -143,10 +147,15 @@ pub struct spherize_options {
     pub energy: u32,
     /// Weight of area against angles in the optimizer's energy, overriding the energy's own:
     /// in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
-    /// 0: the weight of `energy` (0.5 balanced, 0 conformal, 0.97 authalic); for exactly 0
+    /// 0: the weight of `energy` (0.75 balanced, 0 conformal, 0.97 authalic); for exactly 0
     /// choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
     /// `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
     pub area_weight: f64,
+    /// Threads of the optimizer (step 5 and after); 0: one per core (the default). The map is
+    /// the same, bit for bit, for any number. At most `SPHERIZE_MAX_THREADS` (1024); more is
+    /// refused with `SPHERIZE_INVALID_OPTION`. A struct from an older header, which ends
+    /// before this field, gets the default.
+    pub threads: u32,
 }
 
 /// What a run of `spherize_map` measured. Set `struct_size = sizeof(spherize_report)` before
@@ -640,6 +649,16 @@ unsafe fn read_options(p: *const spherize_options) -> Result<Run> {
             );
         }
     };
+    o.threads = read_field!(p, O, size, threads).unwrap_or(0);
+    if o.threads > SPHERIZE_MAX_THREADS {
+        return err(
+            Status::InvalidOption,
+            format!(
+                "threads is {} but must be at most {SPHERIZE_MAX_THREADS} (0: one per core)",
+                o.threads
+            ),
+        );
+    }
     o.ignore_unreferenced = flags & SPHERIZE_FLAG_IGNORE_UNREFERENCED != 0;
     o.validate()?;
     run.progress = read_field!(p, O, size, progress).unwrap_or(None);
@@ -774,8 +793,9 @@ unsafe fn write_distortion(out: *mut spherize_distortion, size: usize, d: &Disto
 /// Fills `options` with the defaults, field by field for the first `struct_size` bytes, and
 /// sets `options->struct_size = struct_size`. Pass `sizeof *options`. The defaults: method
 /// `SPHERIZE_METHOD_CURVATURE`, curvature `SPHERIZE_CURVATURE_KS`, err 0.05, dist 1e-4,
-/// iterations 1000, max_rounds 20, relax_sweeps 10, alexa_iterations 10000, flags 0, no
-/// progress callback, energy `SPHERIZE_ENERGY_BALANCED`, area_weight 0 (the energy's own).
+/// iterations 1000, max_rounds 20, relax_sweeps 4, alexa_iterations 10000, flags 0, no
+/// progress callback, energy `SPHERIZE_ENERGY_BALANCED`, area_weight 0 (the energy's own),
+/// threads 0 (one per core).
 ///
 /// Returns `SPHERIZE_NULL_ARGUMENT` when `options` is NULL, `SPHERIZE_INVALID_OPTION` when
 /// `struct_size` is smaller than `sizeof(size_t)` or larger than the library's struct (a
@@ -821,6 +841,7 @@ pub unsafe extern "C" fn spherize_options_init(
         write_field!(p, O, size, user_data, ptr::null_mut());
         write_field!(p, O, size, energy, SPHERIZE_ENERGY_BALANCED);
         write_field!(p, O, size, area_weight, 0.0);
+        write_field!(p, O, size, threads, 0);
         Ok(())
     })
 }
@@ -1321,6 +1342,7 @@ mod tests {
             user_data: ptr::null_mut(),
             energy: 0,
             area_weight: 0.0,
+            threads: 0,
         };
         let old = offset_of!(spherize_options, err) + size_of::<f64>();
         assert_eq!(unsafe { spherize_options_init(&mut o, old) }, Status::Ok);
@@ -1425,6 +1447,44 @@ mod tests {
         assert_eq!(
             (run.options.energy, run.options.area_weight),
             (Energy::Authalic, None)
+        );
+    }
+
+    #[test]
+    fn threads_is_read_and_bounded() {
+        let mut o = init_options();
+        assert_eq!(o.threads, 0);
+        for n in [0, 1, 2, 7, SPHERIZE_MAX_THREADS] {
+            o.threads = n;
+            assert_eq!(unsafe { read_options(&o) }.unwrap().options.threads, n);
+        }
+        for n in [SPHERIZE_MAX_THREADS + 1, 5000, u32::MAX] {
+            o.threads = n;
+            let e = unsafe { read_options(&o) }.err().unwrap();
+            assert_eq!(e.status, Status::InvalidOption);
+            assert_eq!(
+                e.message,
+                format!("threads is {n} but must be at most 1024 (0: one per core)")
+            );
+        }
+        // A struct that ends before `threads` (the size of the previous header): the default,
+        // the (bad) value beyond its size is not read.
+        o.threads = 5000;
+        o.struct_size = offset_of!(spherize_options, threads);
+        assert_eq!(unsafe { read_options(&o) }.unwrap().options.threads, 0);
+        // init of such a struct leaves `threads` unwritten.
+        let mut small = init_options();
+        small.threads = 77;
+        let before = offset_of!(spherize_options, threads);
+        assert_eq!(
+            unsafe { spherize_options_init(&mut small, before) },
+            Status::Ok
+        );
+        assert_eq!((small.struct_size, small.threads), (before, 77));
+        // `threads` is the last field: the struct ends with it (up to padding).
+        assert_eq!(
+            size_of::<spherize_options>(),
+            (before + size_of::<u32>()).next_multiple_of(align_of::<spherize_options>())
         );
     }
 }

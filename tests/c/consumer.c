@@ -354,13 +354,15 @@ static void test_options_init(void) {
     CHECK(o.dist == 1e-4);
     CHECK(o.iterations == 1000);
     CHECK(o.max_rounds == 20);
-    CHECK(o.relax_sweeps == 10);
+    CHECK(o.relax_sweeps == 4);
     CHECK(o.alexa_iterations == 10000);
     CHECK(o.flags == 0);
     CHECK(o.progress == NULL);
     CHECK(o.user_data == NULL);
     CHECK(o.energy == SPHERIZE_ENERGY_BALANCED);
     CHECK(o.area_weight == 0.0);
+    CHECK(o.threads == 0);
+    CHECK(SPHERIZE_MAX_THREADS == 1024);
     /* the energies' stable values */
     CHECK(SPHERIZE_ENERGY_DEFAULT == 0 && SPHERIZE_ENERGY_BALANCED == 1);
     CHECK(SPHERIZE_ENERGY_CONFORMAL == 2 && SPHERIZE_ENERGY_AUTHALIC == 3);
@@ -372,7 +374,20 @@ static void test_options_init(void) {
         memset(&pattern, 0x5a, sizeof pattern);
         EXPECT("options_init (size before energy)", spherize_options_init(&o, before), SPHERIZE_OK,
                NULL);
-        CHECK(o.struct_size == before && o.user_data == NULL && o.relax_sweeps == 10);
+        CHECK(o.struct_size == before && o.user_data == NULL && o.relax_sweeps == 4);
+        CHECK(bytes_equal((unsigned char *)&o + before, (unsigned char *)&pattern + before,
+                          sizeof o - before));
+    }
+    /* a struct of the size before threads was added: it stays unwritten */
+    {
+        spherize_options pattern;
+        size_t before = offsetof(spherize_options, threads);
+        memset(&o, 0x5a, sizeof o);
+        memset(&pattern, 0x5a, sizeof pattern);
+        EXPECT("options_init (size before threads)", spherize_options_init(&o, before),
+               SPHERIZE_OK, NULL);
+        CHECK(o.struct_size == before && o.energy == SPHERIZE_ENERGY_BALANCED &&
+              o.area_weight == 0.0);
         CHECK(bytes_equal((unsigned char *)&o + before, (unsigned char *)&pattern + before,
                           sizeof o - before));
     }
@@ -461,9 +476,9 @@ static void test_map_success(void) {
     CHECK(r.stretch_efficiency > 0 && r.stretch_efficiency <= 1);
     CHECK(isfinite(r.area_ratio_std) && r.area_ratio_std >= 0);
     CHECK(isfinite(r.log_area_std) && r.log_area_std >= 0);
-    CHECK(r.area_weight >= 0 && r.area_weight <= 1);
+    CHECK(r.area_weight == 0.75); /* the balanced energy's weight */
     CHECK(r.optimize_levels <= r.input_vertices);
-    CHECK(r.optimize_iterations <= 10); /* relax_sweeps, default 10, bounds the final phase */
+    CHECK(r.optimize_iterations <= 4); /* relax_sweeps, default 4, bounds the final phase */
 
     /* defaults from init equal NULL options; the report is optional */
     EXPECT("options_init", spherize_options_init(&o, sizeof o), SPHERIZE_OK, NULL);
@@ -497,10 +512,23 @@ static void test_map_success(void) {
     CHECK(bytes_equal(out, out2, sizeof out));
     EXPECT("validate cube, options before energy",
            spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL), SPHERIZE_OK, NULL);
-    /* every energy, and area weights in (0, 1], are accepted; the report's weight is in [0, 1] */
+    /* an options struct of the size before threads: the default, and the (bad) value beyond
+     * its struct_size is not read */
+    spherize_options_init(&o, sizeof o);
+    o.struct_size = offsetof(spherize_options, threads);
+    o.threads = 5000;
+    fill(out2, 3 * MAXV);
+    EXPECT("map cube, options before threads",
+           spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, NULL), SPHERIZE_OK, NULL);
+    CHECK(bytes_equal(out, out2, sizeof out));
+    EXPECT("validate cube, options before threads",
+           spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL), SPHERIZE_OK, NULL);
+    /* every energy, and area weights in (0, 1], are accepted; the report's weight is the one
+     * asked for, else the energy's own (balanced 0.75, conformal 0, authalic 0.97) */
     {
         static const uint32_t energies[] = {SPHERIZE_ENERGY_DEFAULT, SPHERIZE_ENERGY_BALANCED,
                                             SPHERIZE_ENERGY_CONFORMAL, SPHERIZE_ENERGY_AUTHALIC};
+        static const double presets[] = {0.75, 0.75, 0.0, 0.97};
         static const double weights[] = {0.0, 1e-3, 0.3, 1.0};
         size_t i, j;
         for (i = 0; i < sizeof energies / sizeof energies[0]; i++) {
@@ -516,8 +544,9 @@ static void test_map_success(void) {
                 EXPECT(what, spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, &r), SPHERIZE_OK,
                        NULL);
                 CHECK(is_sphere_map(&m, out2, 1));
-                CHECK(r.area_weight >= 0 && r.area_weight <= 1);
+                CHECK(r.area_weight == (weights[j] != 0.0 ? weights[j] : presets[i]));
                 CHECK(r.stretch_efficiency > 0 && r.stretch_efficiency <= 1);
+                CHECK(r.optimize_iterations <= 4);
                 snprintf(what, sizeof what, "validate cube, energy %u, area_weight %g",
                          (unsigned)energies[i], weights[j]);
                 EXPECT(what, spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL),
@@ -539,6 +568,29 @@ static void test_map_success(void) {
     CHECK(is_sphere_map(&m, out2, 1));
     /* SPHERIZE_FLAG_NO_RELAX: no final phase of the optimizer */
     CHECK(r.optimize_iterations == 0 && r.relax_moves == 0);
+    /* ... also when relax_sweeps is set, which the flag overrides */
+    spherize_options_init(&o, sizeof o);
+    o.flags = SPHERIZE_FLAG_NO_RELAX;
+    o.relax_sweeps = 7;
+    r = sentinel_report();
+    EXPECT("map cube, NO_RELAX and relax_sweeps 7",
+           spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, &r), SPHERIZE_OK, NULL);
+    CHECK(is_sphere_map(&m, out2, 1));
+    CHECK(r.optimize_iterations == 0 && r.relax_moves == 0);
+    /* relax_sweeps bounds the iterations of the final phase */
+    {
+        static const uint32_t sweeps[] = {1, 2, 3, 12};
+        size_t i;
+        for (i = 0; i < sizeof sweeps / sizeof sweeps[0]; i++) {
+            spherize_options_init(&o, sizeof o);
+            o.relax_sweeps = sweeps[i];
+            r = sentinel_report();
+            EXPECT("map cube, relax_sweeps", spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, &r),
+                   SPHERIZE_OK, NULL);
+            CHECK(is_sphere_map(&m, out2, 1));
+            CHECK(r.optimize_iterations <= sweeps[i]);
+        }
+    }
 
     /* an older, smaller report struct is filled field by field */
     {
@@ -826,6 +878,9 @@ static void test_null_and_bad_arguments(void) {
     BAD_OPTION(o.area_weight = -INFINITY, "area_weight is -inf");
     BAD_OPTION((o.energy = SPHERIZE_ENERGY_CONFORMAL, o.area_weight = 1.0 + 1e-12),
                "area_weight is 1.000000000001");
+    BAD_OPTION(o.threads = 5000, "threads is 5000 but must be at most 1024 (0: one per core)");
+    BAD_OPTION(o.threads = SPHERIZE_MAX_THREADS + 1, "threads is 1025");
+    BAD_OPTION(o.threads = UINT32_MAX, "threads is 4294967295");
 #undef BAD_OPTION
 
     /* a bad report struct is refused before any work */
@@ -1040,6 +1095,116 @@ static void test_progress_and_cancel(void) {
     CHECK(bytes_equal(&r, &r0, sizeof r));
 }
 
+/* A bumpy, stretched latitude-longitude sphere of 2 + (lat - 1) * lon vertices and
+ * 2 * lon * (lat - 1) faces, outward wound, in malloc'd arrays (free with free_big). */
+typedef struct big_mesh {
+    double *pos;
+    size_t nv;
+    uint32_t *tri;
+    size_t nt;
+} big_mesh;
+
+static big_mesh bumpy_sphere(int lat, int lon) {
+    const double pi = 3.14159265358979323846;
+    big_mesh m;
+    int i, j;
+    size_t v = 0, f = 0;
+    uint32_t south;
+    m.nv = 2 + (size_t)(lat - 1) * (size_t)lon;
+    m.nt = 2 * (size_t)lon * (size_t)(lat - 1);
+    m.pos = (double *)malloc(3 * m.nv * sizeof(double));
+    m.tri = (uint32_t *)malloc(3 * m.nt * sizeof(uint32_t));
+    if (m.pos == NULL || m.tri == NULL) {
+        fprintf(stderr, "out of memory\n");
+        exit(1);
+    }
+#define PUT_VERTEX(theta, phi)                                                                   \
+    do {                                                                                         \
+        double r_ = 1.0 + 0.15 * sin(3 * (theta)) * cos(4 * (phi));                              \
+        m.pos[3 * v] = 1.6 * r_ * sin(theta) * cos(phi);                                         \
+        m.pos[3 * v + 1] = r_ * sin(theta) * sin(phi);                                           \
+        m.pos[3 * v + 2] = 0.8 * r_ * cos(theta);                                                \
+        v++;                                                                                     \
+    } while (0)
+    PUT_VERTEX(0.0, 0.0); /* north pole, vertex 0 */
+    for (i = 1; i < lat; i++) {
+        for (j = 0; j < lon; j++) PUT_VERTEX(pi * i / lat, 2 * pi * j / lon);
+    }
+    PUT_VERTEX(pi, 0.0); /* south pole */
+#undef PUT_VERTEX
+    south = (uint32_t)(m.nv - 1);
+#define RING(i, j) ((uint32_t)(1 + (size_t)((i) - 1) * (size_t)lon + (size_t)((j) % lon)))
+#define PUT_FACE(a, b, c) (m.tri[3 * f] = (a), m.tri[3 * f + 1] = (b), m.tri[3 * f + 2] = (c), f++)
+    for (j = 0; j < lon; j++) {
+        PUT_FACE(0, RING(1, j), RING(1, j + 1));
+        PUT_FACE(south, RING(lat - 1, j + 1), RING(lat - 1, j));
+    }
+    for (i = 1; i < lat - 1; i++) {
+        for (j = 0; j < lon; j++) {
+            PUT_FACE(RING(i, j), RING(i + 1, j), RING(i + 1, j + 1));
+            PUT_FACE(RING(i, j), RING(i + 1, j + 1), RING(i, j + 1));
+        }
+    }
+#undef PUT_FACE
+#undef RING
+    CHECK(v == m.nv && f == m.nt);
+    return m;
+}
+
+static void free_big(big_mesh *m) {
+    free(m->pos);
+    free(m->tri);
+}
+
+/* The map does not depend on the number of threads of the optimizer: byte for byte the same
+ * sphere for 1, 2, 3 threads and the default (one per core). The mesh has more than 4096
+ * faces, so that the optimizer's sums run in more than one chunk. */
+static void test_threads(void) {
+    big_mesh m = bumpy_sphere(40, 64);
+    static const uint32_t counts[] = {1, 2, 3, 0};
+    double *first = (double *)malloc(3 * m.nv * sizeof(double));
+    double *out = (double *)malloc(3 * m.nv * sizeof(double));
+    spherize_report r0 = sentinel_report(), r;
+    size_t i, f;
+    int positive = 1;
+    if (first == NULL || out == NULL) {
+        fprintf(stderr, "out of memory\n");
+        exit(1);
+    }
+    CHECK(m.nv == 2498 && m.nt == 4992);
+    for (i = 0; i < sizeof counts / sizeof counts[0]; i++) {
+        spherize_options o;
+        char what[64];
+        double *dst = i == 0 ? first : out;
+        spherize_options_init(&o, sizeof o);
+        o.threads = counts[i];
+        r = sentinel_report();
+        snprintf(what, sizeof what, "map bumpy sphere, %u threads", (unsigned)counts[i]);
+        EXPECT(what, spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, dst, &r), SPHERIZE_OK, NULL);
+        CHECK(r.flipped_faces == 0 && r.degenerate_faces == 0);
+        CHECK(r.optimize_levels > 0 && r.optimize_iterations > 0 &&
+              r.optimize_iterations <= 4);
+        if (i == 0) {
+            r0 = r;
+            for (f = 0; f < m.nt; f++) {
+                const uint32_t *t = &m.tri[3 * f];
+                if (!(det3(&first[3 * t[0]], &first[3 * t[1]], &first[3 * t[2]]) > 0)) positive = 0;
+            }
+            CHECK(positive);
+        } else {
+            CHECK(bytes_equal(first, out, 3 * m.nv * sizeof(double)));
+            CHECK(r.relax_moves == r0.relax_moves && r.splits == r0.splits);
+            CHECK(r.optimize_levels == r0.optimize_levels &&
+                  r.optimize_iterations == r0.optimize_iterations);
+            CHECK(bytes_equal(&r.stretch_efficiency, &r0.stretch_efficiency, sizeof(double)));
+            CHECK(bytes_equal(&r.angle_distortion_sum, &r0.angle_distortion_sum, sizeof(double)));
+        }
+    }
+    free(first);
+    free(out);
+    free_big(&m);
+}
+
 static void test_baselines(void) {
     mesh m = dented_bipyramid(), c = cube();
     double out[3 * MAXV];
@@ -1104,6 +1269,7 @@ int main(void) {
     test_simplify();
     test_measure();
     test_progress_and_cancel();
+    test_threads();
     test_baselines();
     test_last_error_message();
     printf("consumer.c: %d checks, %d failed\n", checks, failures);
