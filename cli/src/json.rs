@@ -37,6 +37,7 @@ pub fn options_json(o: &Options) -> Value {
         "max_rounds": o.max_rounds,
         "energy": o.energy.name(),
         "area_weight": o.area_weight,
+        "threads": o.threads,
         "relax_sweeps": o.relax_sweeps,
         "alexa_iterations": o.alexa_iterations,
         "ignore_unreferenced": o.ignore_unreferenced,

@@ -12,6 +12,7 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
 
+use spherize::ffi::SPHERIZE_MAX_THREADS as MAX_THREADS;
 use spherize::{
     Curvature, Energy, Mesh, Method, Options, Progress, Stage, Status, ValidateOptions,
 };
@@ -69,7 +70,7 @@ struct Cli {
     curvature: CurvatureArg,
 
     /// Step 5 and after: what the optimizer of the sphere embedding minimizes: angle and area
-    /// distortion together (area weight 0.5), angles only (0), or area (0.97)
+    /// distortion together (area weight 0.75), angles only (0), or area (0.97)
     #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
     energy: EnergyArg,
 
@@ -77,6 +78,16 @@ struct Cli {
     /// (area only), overriding the energy's own [default: the energy's]
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     area_weight: Option<f64>,
+
+    /// Threads of the optimizer (step 5 and after), at most 1024; 0: one per core. The map is
+    /// the same, bit for bit, for any number
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Options::default().threads,
+        allow_negative_numbers = true
+    )]
+    threads: u32,
 
     /// Write the run's report (counts, distortion, time per stage) as JSON
     #[arg(long, value_name = "REPORT.json")]
@@ -218,11 +229,19 @@ fn options(cli: &Cli) -> Result<Options, Failure> {
             EnergyArg::Authalic => Energy::Authalic,
         },
         area_weight: cli.area_weight,
+        threads: cli.threads,
         ignore_unreferenced: cli.ignore_unreferenced,
         ..Options::default()
     };
     opts.validate()
         .map_err(|e| Failure::Usage(format!("invalid option: {}", e.message)))?;
+    // The C API's bound (spherize_options.threads), with its message.
+    if opts.threads > MAX_THREADS {
+        return Err(Failure::Usage(format!(
+            "invalid option: threads is {} but must be at most {MAX_THREADS} (0: one per core)",
+            opts.threads
+        )));
+    }
     Ok(opts)
 }
 

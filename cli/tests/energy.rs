@@ -63,16 +63,30 @@ fn energies_and_area_weights_are_accepted_and_reported() {
         let ratio_std = rep["area_ratio_std"].as_f64().unwrap();
         let log_std = rep["log_area_std"].as_f64().unwrap();
         let used = rep["area_weight"].as_f64().unwrap();
+        // the weight the optimizer used: the one asked for, else the energy's preset
+        let preset = match energy {
+            "balanced" => 0.75,
+            "conformal" => 0.0,
+            "authalic" => 0.97,
+            _ => unreachable!(),
+        };
+        assert_eq!(used, weight.unwrap_or(preset), "{what}");
         assert!(
             efficiency > 0.0 && efficiency <= 1.0,
             "{what}: {efficiency}"
         );
         assert!(ratio_std >= 0.0 && log_std >= 0.0, "{what}: {rep}");
-        assert!((0.0..=1.0).contains(&used), "{what}: {used}");
         assert!(
             rep["optimize_levels"].is_u64() && rep["optimize_iterations"].is_u64(),
             "{what}: {rep}"
         );
+        // the default relax_sweeps (4) bounds the iterations of the final phase
+        let iterations = rep["optimize_iterations"].as_u64().unwrap();
+        assert!(
+            iterations <= u64::from(spherize::Options::default().relax_sweeps),
+            "{what}: {iterations}"
+        );
+        assert_eq!(r["options"]["relax_sweeps"], 4, "{what}");
         // the summary prints the report's figures
         assert!(
             line.contains(&format!("stretch efficiency {efficiency:.4}")),
