@@ -313,6 +313,7 @@ def _options(
     alexa_iterations=None,
     energy=None,
     area_weight=None,
+    threads=None,
     ignore_unreferenced=False,
     progress: Optional[_Progress] = None,
 ) -> _native.spherize_options:
@@ -352,6 +353,8 @@ def _options(
         o.energy = _enum_option("energy", energy, Energy)
     if area_weight is not None:
         o.area_weight = _area_weight(area_weight)
+    if threads is not None:
+        o.threads = _u32("threads", threads, 0)  # the library checks the bound (1024)
     if ignore_unreferenced:
         flags |= Flag.IGNORE_UNREFERENCED
     o.flags = int(flags)
@@ -388,6 +391,7 @@ def map(
     alexa_iterations: Optional[int] = None,
     energy: Union[str, int, Energy] = "balanced",
     area_weight: Optional[float] = None,
+    threads: int = 0,
     ignore_unreferenced: bool = False,
     progress: Optional[ProgressCallback] = None,
 ) -> tuple[np.ndarray, Report]:
@@ -405,13 +409,16 @@ def map(
       ``dist``: the flattening threshold (> 0, default 1e-4);
       ``curvature``: ``"ks"`` (default) or ``"k"``; ``max_rounds`` (default 20);
       ``relax_sweeps`` (iterations of the optimizer's final phase on the full mesh;
-      0: none; default 10); ``alexa_iterations``.
+      0: none; default 4); ``alexa_iterations``.
     - ``energy``: what the optimizer of the sphere embedding minimizes:
-      ``"balanced"`` (default; area and angles, area weight 0.5), ``"conformal"``
+      ``"balanced"`` (default; area and angles, area weight 0.75), ``"conformal"``
       (angles only, 0) or ``"authalic"`` (area, 0.97), or an `Energy`.
       ``area_weight``: overrides the energy's weight of area against angles, in
       (0, 1]; None for the energy's own (for angles only use ``"conformal"``). The
       weight used is ``report.area_weight``.
+    - ``threads``: threads of the optimizer (step 5 and after), at most 1024;
+      0 (the default): one per core. The map is the same, bit for bit, for any
+      number.
     - ``ignore_unreferenced``: accept vertices used by no face (mapped radially).
     - ``progress(fraction, stage) -> bool``: called during the run; a true
       result cancels it (`Cancelled`). An exception inside the callback
@@ -432,6 +439,7 @@ def map(
         alexa_iterations=alexa_iterations,
         energy=energy,
         area_weight=area_weight,
+        threads=threads,
         ignore_unreferenced=ignore_unreferenced,
         progress=prog,
     )

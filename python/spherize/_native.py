@@ -61,6 +61,7 @@ class spherize_options(Structure):
         ("user_data", c_void_p),
         ("energy", c_uint32),
         ("area_weight", c_double),
+        ("threads", c_uint32),
     ]
 
 

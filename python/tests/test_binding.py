@@ -149,13 +149,20 @@ def test_options_init_defaults_of_the_new_fields():
     o = _native.spherize_options()
     ctypes.memset(ctypes.byref(o), 0x5A, ctypes.sizeof(o))
     assert _native.library().spherize_options_init(ctypes.byref(o), ctypes.sizeof(o)) == spherize.Status.OK
-    assert (o.energy, o.area_weight) == (Energy.BALANCED, 0.0)
+    assert (o.energy, o.area_weight, o.threads) == (Energy.BALANCED, 0.0, 0)
+    assert o.relax_sweeps == 4
     # a struct of the size before `energy` (an older header): the new fields are not written
     o = _native.spherize_options()
     ctypes.memset(ctypes.byref(o), 0x5A, ctypes.sizeof(o))
     before = _native.spherize_options.energy.offset
     assert _native.library().spherize_options_init(ctypes.byref(o), before) == spherize.Status.OK
     assert o.struct_size == before and o.energy == 0x5A5A5A5A
+    # ... and of the size before `threads`
+    o = _native.spherize_options()
+    ctypes.memset(ctypes.byref(o), 0x5A, ctypes.sizeof(o))
+    before = _native.spherize_options.threads.offset
+    assert _native.library().spherize_options_init(ctypes.byref(o), before) == spherize.Status.OK
+    assert o.struct_size == before and o.energy == Energy.BALANCED and o.threads == 0x5A5A5A5A
 
 
 def test_version():

@@ -196,6 +196,11 @@ BAD_OPTIONS = [
     (dict(area_weight=0.0, energy="authalic"), "energy='conformal'"),
     (dict(area_weight="half"), "area_weight is 'half'"),
     (dict(area_weight=True), "area_weight is True"),
+    (dict(threads=5000), "threads is 5000 but must be at most 1024 (0: one per core)"),
+    (dict(threads=1025), "threads is 1025"),
+    (dict(threads=-1), "threads is -1"),
+    (dict(threads=2**32), "threads is 4294967296"),
+    (dict(threads=1.5), "threads is 1.5 but must be an integer"),
 ]
 
 

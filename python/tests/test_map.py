@@ -124,6 +124,9 @@ def test_interleaved_vertex_buffer_is_passed_with_its_stride():
         dict(area_weight=1.0),
         dict(area_weight=np.float32(0.75), energy="conformal"),
         dict(area_weight=1, energy="authalic", relax_sweeps=0),
+        dict(threads=1),
+        dict(threads=2, energy="conformal"),
+        dict(threads=np.uint8(3)),
     ],
     ids=str,
 )
@@ -131,15 +134,46 @@ def test_options_are_accepted(options):
     v, f = bumpy_sphere(2)
     sphere, report = spherize.map(v, f, **options)
     assert_bijective_on_unit_sphere(sphere, f)
-    assert 0.0 <= report.area_weight <= 1.0
+    # the weight the optimizer used: the one asked for, else the energy's preset
+    energy = spherize.Energy[options["energy"].upper()] if isinstance(options.get("energy"), str) else (
+        spherize.Energy(options.get("energy", spherize.Energy.DEFAULT))
+    )
+    preset = {
+        spherize.Energy.DEFAULT: 0.75,
+        spherize.Energy.BALANCED: 0.75,
+        spherize.Energy.CONFORMAL: 0.0,
+        spherize.Energy.AUTHALIC: 0.97,
+    }[energy]
+    expected = float(options["area_weight"]) if "area_weight" in options else preset
+    assert report.area_weight == expected, (report.area_weight, expected)
     assert 0.0 < report.stretch_efficiency <= 1.0
     assert report.area_ratio_std >= 0.0 and report.log_area_std >= 0.0
     assert isinstance(report.optimize_levels, int) and isinstance(report.optimize_iterations, int)
-    assert report.optimize_iterations <= (options.get("relax_sweeps", 10) or 0)
+    if options.get("err") != 0:  # with no simplification there are no levels of step 5
+        assert report.optimize_levels > 0
+    # relax_sweeps (default 4) bounds the iterations of the final phase; 0 (NO_RELAX): none
+    assert report.optimize_iterations <= options.get("relax_sweeps", 4)
     if options.get("err") == 0:
         assert report.collapses == 0
     if options.get("relax_sweeps") == 0:
-        assert report.relax_moves == 0
+        assert report.relax_moves == 0 and report.optimize_iterations == 0
+
+
+def test_any_number_of_threads_gives_the_same_map():
+    # 5120 faces: more than the optimizer's chunk of 4096 terms per partial sum.
+    v, f = bumpy_sphere(4)
+    assert len(f) > 4096
+    one, r1 = spherize.map(v, f, threads=1)
+    assert_bijective_on_unit_sphere(one, f)
+    for threads in [2, 3, 0]:
+        other, r = spherize.map(v, f, threads=threads)
+        assert np.array_equal(one, other), threads
+        assert one.tobytes() == other.tobytes(), threads  # also the signs of zeros
+        for name in ["relax_moves", "splits", "optimize_levels", "optimize_iterations",
+                     "stretch_efficiency", "angle_distortion_sum"]:
+            assert getattr(r, name) == getattr(r1, name), (threads, name)
+    default, _ = spherize.map(v, f)
+    assert np.array_equal(one, default)
 
 
 @pytest.mark.parametrize("method", ["radial", "alexa"])
