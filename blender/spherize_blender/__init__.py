@@ -202,7 +202,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
         name="Energy",
         description="What the optimizer of the sphere embedding minimizes",
         items=[
-            ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.5)"),
+            ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.75)"),
             ("CONFORMAL", "Conformal", "Angle distortion only (area weight 0): as conformal as "
              "bijectivity allows"),
             ("AUTHALIC", "Authalic", "Area preservation (area weight 0.97; a small angle term "
@@ -223,6 +223,15 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
         min=0.0,
         max=1.0,
         precision=3,
+    )
+    threads: IntProperty(
+        name="Threads",
+        description="Threads of the optimizer (0: one per core). The map is the same, bit for "
+        "bit, for any number",
+        default=0,
+        min=0,
+        max=1024,
+        soft_max=64,
     )
     radius: FloatProperty(
         name="Radius", description="Radius of the sphere in the shape key", default=1.0, min=1e-6
@@ -285,6 +294,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
                 curvature=self.curvature.lower(),
                 energy=energy,
                 area_weight=area_weight,
+                threads=int(self.threads),
                 ignore_unreferenced=self.ignore_loose,
                 progress=progress,
             )

@@ -276,6 +276,38 @@ def inward_wound_mesh_keeps_its_winding():
     check_sphere_key(obj, original)
 
 
+class RecordedMap:
+    """Replaces spherize.map (the add-on's own spherize module) by a wrapper that records the
+    keyword arguments of each call and the report it returned; restores it on exit."""
+
+    def __init__(self, sp):
+        self.sp, self.real, self.calls = sp, sp.map, []
+
+    def __enter__(self):
+        def recording_map(*args, **kwargs):
+            result = self.real(*args, **kwargs)
+            self.calls.append((kwargs, result[1]))
+            return result
+
+        self.sp.map = recording_map
+        return self
+
+    def __exit__(self, *exc):
+        self.sp.map = self.real
+        return False
+
+    def run(self, props):
+        """Runs the operator with `props`; returns the one call's (kwargs, report)."""
+        self.calls.clear()
+        assert spherize_active(**props) == {"FINISHED"}, props
+        assert len(self.calls) == 1, (props, self.calls)
+        return self.calls[0]
+
+
+# The area weight of each energy when none is asked for (Energy.area_weight in the library).
+PRESETS = {"balanced": 0.75, "conformal": 0.0, "authalic": 0.97}
+
+
 @case
 def energy_and_area_weight_reach_the_library():
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3, radius=1.0)
@@ -284,18 +316,7 @@ def energy_and_area_weight_reach_the_library():
     original = positions_of(obj.data)
     sp = spherize_blender.import_spherize()
     t = loop_triangles(obj.data)
-    # Record what the operator passes to spherize.map (the add-on's own spherize module).
-    calls = []
-    real_map = sp.map
-
-    def recording_map(*args, **kwargs):
-        calls.append(kwargs)
-        result = real_map(*args, **kwargs)
-        calls[-1] = (kwargs, result[1])
-        return result
-
-    sp.map = recording_map
-    try:
+    with RecordedMap(sp) as recorded:
         for props, energy, weight in [
             ({}, "balanced", None),
             ({"energy": "CONFORMAL"}, "conformal", None),
@@ -306,30 +327,63 @@ def energy_and_area_weight_reach_the_library():
             # 0 is angles only: the conformal energy (the library's 0 is "the energy's own")
             ({"energy": "AUTHALIC", "custom_area_weight": True, "area_weight": 0.0}, "conformal", None),
         ]:
-            calls.clear()
-            assert spherize_active(**props) == {"FINISHED"}, props
-            assert len(calls) == 1, (props, calls)
-            kwargs, report = calls[0]
+            kwargs, report = recorded.run(props)
             assert kwargs["energy"] == energy, (props, kwargs)
             if weight is None:
                 assert kwargs["area_weight"] is None, (props, kwargs)
+                # the optimizer used the energy's preset
+                assert report.area_weight == PRESETS[energy], (props, report.area_weight)
             else:
                 assert abs(kwargs["area_weight"] - weight) < 1e-6, (props, kwargs)
-            assert 0.0 <= report.area_weight <= 1.0, report
+                # ... or exactly the weight passed (the float32 property, widened)
+                assert report.area_weight == kwargs["area_weight"], (props, report.area_weight)
             assert 0.0 < report.stretch_efficiency <= 1.0, report
+            # the default relax_sweeps (4) bounds the optimizer's final phase
+            assert report.optimize_iterations <= 4, report
             sphere, _ = check_sphere_key(obj, original)
             # The key holds what the library computes with these options (float32).
-            ref, _ = real_map(
+            ref, _ = recorded.real(
                 original, t, ignore_unreferenced=True, energy=energy, area_weight=kwargs["area_weight"]
             )
             assert np.abs(sphere - ref).max() < 1e-6, props
-    finally:
-        sp.map = real_map
     # The operator's properties as Blender sees them: the weight is held in [0, 1].
     rna = bpy.ops.object.spherize.get_rna_type().properties
     assert [i.identifier for i in rna["energy"].enum_items] == ["BALANCED", "CONFORMAL", "AUTHALIC"]
     assert rna["energy"].default == "BALANCED" and rna["custom_area_weight"].default is False
     assert (rna["area_weight"].hard_min, rna["area_weight"].hard_max) == (0.0, 1.0)
+
+
+@case
+def threads_reach_the_library_and_do_not_change_the_key():
+    # 5120 faces (Blender's subdivisions=1 is the icosahedron): more than the optimizer's
+    # chunk of 4096 terms per partial sum.
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=5, radius=1.0)
+    obj = bpy.context.active_object
+    p = positions_of(obj.data)
+    set_positions(obj, p * (1.0 + 0.15 * np.sin(5 * p[:, :1]) * np.cos(4 * p[:, 1:2])) * (1.5, 1.0, 0.7))
+    original = positions_of(obj.data)
+    t = loop_triangles(obj.data)
+    assert len(t) > 4096
+    sp = spherize_blender.import_spherize()
+    first = None
+    with RecordedMap(sp) as recorded:
+        for props, threads in [({}, 0), ({"threads": 1}, 1), ({"threads": 2}, 2), ({"threads": 3}, 3)]:
+            kwargs, report = recorded.run(props)
+            assert kwargs["threads"] == threads and type(kwargs["threads"]) is int, (props, kwargs)
+            sphere, _ = check_sphere_key(obj, original)
+            if first is None:
+                first = (sphere, report)
+            else:
+                # the same map, bit for bit, for any number of threads
+                assert np.array_equal(sphere, first[0]), props
+                assert report.optimize_iterations == first[1].optimize_iterations, props
+                assert report.relax_moves == first[1].relax_moves, props
+        # the library's own map with one thread: what the key holds (float32)
+        ref, _ = recorded.real(original, t, ignore_unreferenced=True, threads=1)
+        assert np.abs(first[0] - ref).max() < 1e-6
+    rna = bpy.ops.object.spherize.get_rna_type().properties
+    assert rna["threads"].default == 0, rna["threads"].default
+    assert (rna["threads"].hard_min, rna["threads"].hard_max) == (0, 1024)
 
 
 @case
