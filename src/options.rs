@@ -147,6 +147,15 @@ impl Options {
                 format!("area_weight is {w} but must be in [0, 1] (0: angles only, 1: area only)"),
             );
         }
+        if self.threads > 1024 {
+            return err(
+                Status::InvalidOption,
+                format!(
+                    "threads is {} but must be at most 1024 (0: one per core)",
+                    self.threads
+                ),
+            );
+        }
         if self.max_rounds == 0 {
             return err(Status::InvalidOption, "max_rounds must be at least 1");
         }

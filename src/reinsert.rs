@@ -107,6 +107,10 @@ pub struct ReinsertOptions {
     /// number of alive vertices has grown by `level_ratio` (0: none).
     pub level_sweeps: u32,
     pub level_ratio: f64,
+    /// Levels below `coarse_below` vertices are optimized each time they
+    /// have grown by `coarse_ratio` instead.
+    pub coarse_ratio: f64,
+    pub coarse_below: usize,
     /// The optimizer's weight of area against angles ([`crate::optimize::energy`]).
     pub area_weight: f64,
     /// Reference angles below this (degrees) are regularized at the levels.
@@ -139,6 +143,8 @@ impl Default for ReinsertOptions {
             move_kept: true,
             level_sweeps: 1,
             level_ratio: 2.0,
+            coarse_ratio: 1.25,
+            coarse_below: 2000,
             area_weight: 0.75,
             level_min_angle_deg: 3.0,
             mobius: true,
@@ -301,7 +307,11 @@ pub fn reinsert_with(
     } else {
         f64::INFINITY
     };
-    let mut next_level = work.alive.len() as f64 * ratio;
+    // Small levels are optimized more often (every coarse_ratio): they are
+    // cheap, and where a long thin part is laid out before its rings crowd.
+    let coarse_ratio = opts.coarse_ratio.clamp(1.01, ratio);
+    let grow = |m: usize| m as f64 * if m < opts.coarse_below { coarse_ratio } else { ratio };
+    let mut next_level = grow(work.alive.len());
     let weights = Weights::from_area_weight(opts.area_weight);
     let min_angle = opts.level_min_angle_deg.to_radians().clamp(1e-6, 1.0);
     progress.report(Stage::Reinsert, 0.0)?;
@@ -385,7 +395,7 @@ pub fn reinsert_with(
             level_refs(pm, shape, &work.alive, &work.cluster, min_angle, &mut work.refs);
             stats.moves +=
                 optimize_level(pm, sphere, &work.refs, weights, opts.level_sweeps, threads);
-            next_level = work.alive.len() as f64 * ratio;
+            next_level = grow(work.alive.len());
         }
     }
     if opts.mobius && stats.splits > 0 {
@@ -436,7 +446,7 @@ fn optimize_level(
 }
 
 /// Vertex visits a level may use beyond its regular sweeps.
-const COARSE_WORK: usize = 10_000;
+const COARSE_WORK: usize = 4_000;
 
 /// The optimizer's reference of every alive face of the level: the shape
 /// of the triangle of its corners' `shape` positions (cluster centroids),

@@ -1,0 +1,55 @@
+//! Maps the generated tubes (spherize::shapes::small_tubes, and with
+//! `--large` large_tubes) with several area weights and prints the status,
+//! the time and the distortion figures.
+//!
+//!     cargo run --release -p spherize-cli --example tube_study -- [--large] [--weight W ...]
+
+use std::time::Instant;
+
+use spherize::{Options, Progress, metrics, shapes, spherize};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut weights: Vec<f64> = args
+        .windows(2)
+        .filter(|w| w[0] == "--weight")
+        .filter_map(|w| w[1].parse().ok())
+        .collect();
+    if weights.is_empty() {
+        weights = vec![0.0, 0.75, 0.97];
+    }
+    let mut tubes = shapes::small_tubes();
+    if args.iter().any(|a| a == "--large") {
+        tubes.extend(shapes::large_tubes());
+    }
+    for tube in &tubes {
+        let s = &tube.shape;
+        for &w in &weights {
+            let opts = Options {
+                area_weight: Some(w),
+                ..Options::default()
+            };
+            let t = Instant::now();
+            match spherize(&s.positions, &s.triangles, &opts, &mut Progress::none()) {
+                Ok(out) => {
+                    let d = metrics::measure(&s.positions, &out.sphere, &s.triangles);
+                    println!(
+                        "{:<22} V {:>6} w {w:<5} ok {:.2}s log-area std {:.3} D_A {:.3e}",
+                        s.name,
+                        s.positions.len(),
+                        t.elapsed().as_secs_f64(),
+                        d.log_area_std,
+                        d.angle_mean
+                    );
+                }
+                Err(e) => println!(
+                    "{:<22} V {:>6} w {w:<5} FAILED {:.2}s {}",
+                    s.name,
+                    s.positions.len(),
+                    t.elapsed().as_secs_f64(),
+                    e.message.chars().take(60).collect::<String>()
+                ),
+            }
+        }
+    }
+}
