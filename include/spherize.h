@@ -283,7 +283,7 @@ enum spherize_stage
      */
     SPHERIZE_STAGE_REINSERT = 5,
     /**
-     * The validity-guarded relaxation after step 5.
+     * The optimizer's final phase on the full mesh, after step 5 (its levels run inside `Reinsert`).
      */
     SPHERIZE_STAGE_RELAX = 6,
     /**

@@ -18,7 +18,7 @@ pub enum Stage {
     Project = 4,
     /// Step 5: reinsertion of the removed vertices by vertex splits.
     Reinsert = 5,
-    /// The validity-guarded relaxation after step 5.
+    /// The optimizer's final phase on the full mesh, after step 5 (its levels run inside `Reinsert`).
     Relax = 6,
     /// The final certificate (every face positive, covering degree 1) and the distortion.
     Certify = 7,

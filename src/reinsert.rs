@@ -12,10 +12,11 @@
 //! vertices that move; all other faces are untouched, so every face is
 //! positive again. The 1-ring of a moving vertex bounds the embedded rest of
 //! the mesh (a simple closed curve), so a positive fan winds once and the map
-//! stays bijective. Every later move (local optimization, level sweeps,
-//! [`crate::relax`]) is a single-vertex move under the same exact check, and
-//! a Möbius transformation of the whole layout is applied only when every
-//! face passes the check afterwards. [`crate::certify`] checks the result
+//! stays bijective. Every later move is either a single-vertex move under
+//! the same exact check or a move of every vertex of the level by
+//! [`crate::optimize`], which checks every face the same way, and a Möbius
+//! transformation of the whole layout is applied only when every face
+//! passes the check afterwards. [`crate::certify`] checks the result
 //! again at the end of the pipeline.
 //!
 //! # How a split is placed (first success wins)
@@ -23,8 +24,8 @@
 //!    solution of the 2-vertex Tutte system (each the average of its
 //!    neighbours, the other end included), normalized. Valid whenever the
 //!    old ring is convex enough; it keeps the two ends apart.
-//! 2. `removed` at its shape-aware target (3D mean-value weights, see
-//!    [`crate::relax`]).
+//! 2. `removed` at its shape-aware target (3D mean-value weights of the
+//!    cluster centroids, [`target`]).
 //! 3. `removed` at `kept + eps d`, normalized, with `d` the bisector, in the
 //!    tangent plane at `kept`, of the angular sector from `right` to `left`
 //!    that holds `removed`'s side of the ring (and, as a second direction,
@@ -45,31 +46,33 @@
 //!    invalid face.
 //!
 //! # Optimization
-//! After each split, `kept`, `removed` and up to `neighbours` of `removed`'s
-//! ring neighbours move toward their targets (guarded line searches). Each
-//! time the level has grown by `level_ratio`, every alive vertex moves
-//! `level_sweeps` times (O(n) in total: the levels grow geometrically),
-//! after a Möbius centring (see [`mobius_center`]); a level whose layout
-//! has more than `needle_fraction` of needle faces (an angle below 1
-//! degree) is also laid out afresh as in 5 and the better layout kept
-//! (`max_reembeds` times at most; also once at the end). Hierarchies that
-//! the visibility fallback drives down to a handful of vertices are folded
-//! and tangled at their coarse levels, and no sequence of local moves
-//! undoes the needles they leave; a shortest-edge hierarchy of the same
-//! level is well-behaved.
+//! After each split, `kept` and `removed` move toward their mean-value
+//! targets (guarded line searches; `neighbours` of `removed`'s ring can
+//! move too, off by default). Each time the level has grown by
+//! `level_ratio` (2; `coarse_ratio` = 1.25 below `coarse_below` = 2000
+//! vertices), after a Möbius centring (see [`mobius_center`]), the
+//! optimizer ([`crate::optimize::optimize_embedding`]) runs on the whole
+//! level: `level_sweeps` iterations of a global step and a local sweep,
+//! and more on small levels (up to 20, for at most 4000 vertex visits),
+//! where area spread while the mesh is coarse moves whole regions. The
+//! work is O(n) (the levels grow geometrically). Its references
+//! ([`level_refs`]): each face is compared with the triangle of its
+//! corners' cluster centroids and should get the share of the sphere that
+//! its corners' clusters hold of the input's area.
 //!
-//! The energies see each vertex at the centroid of the input vertices it
+//! The references see each vertex at the centroid of the input vertices it
 //! stands for (its cluster) rather than at its own input position: coarse
 //! levels with kept vertices at their input positions are folded wherever
 //! many collapses met; the centroids make them a fair approximation of the
 //! surface, and at full resolution they are the input positions.
 //!
-//! Why mean-value targets here and not the energy of [`crate::relax`]: on
-//! coarse levels of hierarchies that the visibility fallback drove down to
-//! a few vertices, the 3D shapes of the coarse faces mean little, and the
-//! energy descent (which never increases the energy) cannot leave the
-//! needle-shaped layouts it then settles in; mean-value jumps can. Measured
-//! with `cli/examples/bench_reinsert.rs`.
+//! Measured with `cli/examples/energy_study.rs` (the shared meshes) and
+//! `cli/examples/bench_reinsert.rs` (hierarchies built without step 2): a
+//! level ratio of 2 instead of Praun and Hoppe's 1.25 costs little quality
+//! on the large levels and halves their time; the small levels keep 1.25.
+//! The needle-based re-embedding of a level (`max_reembeds`, from before the
+//! optimizer) is off by default: the energy's barrier keeps needles away,
+//! and re-embedding took most of the time on homer.
 
 use glam::DVec3;
 
@@ -88,7 +91,7 @@ pub struct ReinsertOptions {
     /// At most this many ring neighbours of `removed` also move after each split.
     pub neighbours: u32,
     /// Weight in [0, 1] of the area-equalizing target blended into the
-    /// mean-value target (see [`crate::relax`]).
+    /// mean-value target (the area-equalizing target of [`area_target`]).
     pub area_blend: f64,
     /// Halvings of the step in each guarded move.
     pub halvings: u32,
@@ -134,7 +137,7 @@ impl Default for ReinsertOptions {
     fn default() -> Self {
         ReinsertOptions {
             local_rounds: 1,
-            neighbours: 0,
+            neighbours: 4,
             area_blend: 0.3,
             halvings: 6,
             eps_halvings: 64,
@@ -312,7 +315,10 @@ pub fn reinsert_with(
     let coarse_ratio = opts.coarse_ratio.clamp(1.01, ratio);
     let grow = |m: usize| m as f64 * if m < opts.coarse_below { coarse_ratio } else { ratio };
     let mut next_level = grow(work.alive.len());
-    let weights = Weights::from_area_weight(opts.area_weight);
+    // The levels keep at least a little area term: with angles alone a long
+    // part is crushed exponentially while the mesh is coarse, past what
+    // later splits can be placed in (conformal maps of tubes).
+    let weights = Weights::from_area_weight(opts.area_weight.max(MIN_LEVEL_AREA_WEIGHT));
     let min_angle = opts.level_min_angle_deg.to_radians().clamp(1e-6, 1.0);
     progress.report(Stage::Reinsert, 0.0)?;
     while let Some(c) = pm.split() {
@@ -444,6 +450,9 @@ fn optimize_level(
     }
     st.moves
 }
+
+/// The least area weight of the optimizer at the levels of step 5.
+const MIN_LEVEL_AREA_WEIGHT: f64 = 0.05;
 
 /// Vertex visits a level may use beyond its regular sweeps.
 const COARSE_WORK: usize = 4_000;

@@ -1,8 +1,9 @@
 //! Maps the generated tubes (spherize::shapes::small_tubes, and with
-//! `--large` large_tubes) with several area weights and prints the status,
+//! `--large` large_tubes; with `--hard`, the generated hard shapes instead
+//! of the small tubes) with several area weights and prints the status,
 //! the time and the distortion figures.
 //!
-//!     cargo run --release -p spherize-cli --example tube_study -- [--large] [--weight W ...]
+//!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...]
 
 use std::time::Instant;
 
@@ -18,12 +19,15 @@ fn main() {
     if weights.is_empty() {
         weights = vec![0.0, 0.75, 0.97];
     }
-    let mut tubes = shapes::small_tubes();
+    let mut list: Vec<shapes::Shape> = if args.iter().any(|a| a == "--hard") {
+        shapes::hard_shapes()
+    } else {
+        shapes::small_tubes().into_iter().map(|t| t.shape).collect()
+    };
     if args.iter().any(|a| a == "--large") {
-        tubes.extend(shapes::large_tubes());
+        list.extend(shapes::large_tubes().into_iter().map(|t| t.shape));
     }
-    for tube in &tubes {
-        let s = &tube.shape;
+    for s in &list {
         for &w in &weights {
             let opts = Options {
                 area_weight: Some(w),

@@ -287,7 +287,7 @@ pub fn face_newton_first(
 
 const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
 
-/// Total chord area of the faces.
+/// Area of the chord (planar) triangle.
 pub fn chord_area(p: &[DVec3; 3]) -> f64 {
     0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length()
 }

@@ -305,11 +305,6 @@ pub fn face_refs(reference: &[DVec3], tris: &[[u32; 3]], min_angle: f64, min_sha
         .collect()
 }
 
-/// Total chord area of the faces `tris` of `sphere`.
-pub fn total_chord_area(sphere: &[DVec3], tris: impl Iterator<Item = [u32; 3]>) -> f64 {
-    tris.map(|t| energy::chord_area(&t.map(|v| sphere[v as usize]))).sum()
-}
-
 /// Iterations stop when one gained less than this fraction of the energy.
 const TOLERANCE: f64 = 1e-4;
 
@@ -457,4 +452,90 @@ fn crushed_sweeps(
         faces.sort_unstable();
     }
     moves
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::predicates::orient_origin;
+    use crate::{Options, metrics, shapes, spherize};
+
+    fn energy_of(sphere: &[DVec3], refs: &[FaceRef], tris: &[[u32; 3]], w: Weights) -> f64 {
+        tris.iter()
+            .zip(refs)
+            .map(|(t, r)| energy::face_energy(&t.map(|v| sphere[v as usize]), r, w))
+            .sum()
+    }
+
+    #[test]
+    fn the_map_is_the_same_for_any_thread_count() {
+        let s = shapes::bent_dumbbell(3);
+        let run = |threads| {
+            let opts = Options {
+                threads,
+                ..Options::default()
+            };
+            spherize(&s.positions, &s.triangles, &opts, &mut Progress::none())
+                .unwrap()
+                .sphere
+        };
+        let one = run(1);
+        for threads in [2, 3, 0] {
+            let other = run(threads);
+            assert!(
+                one.iter().zip(&other).all(|(a, b)| a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits)),
+                "{threads} threads differ from 1"
+            );
+        }
+    }
+
+    #[test]
+    fn the_final_phase_keeps_every_face_positive_and_lowers_the_energy() {
+        for s in [shapes::twisted_starfish(3), shapes::bent_dumbbell(3)] {
+            // The map before the final phase, and the references of its faces.
+            let opts = Options {
+                relax_sweeps: 0,
+                ..Options::default()
+            };
+            let mut sphere = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none())
+                .unwrap()
+                .sphere;
+            let mut reference = s.positions.clone();
+            crate::normalize::pca_normalize(&mut reference, None);
+            let tris = crate::mesh::Mesh::new(
+                s.positions.clone(),
+                s.triangles.clone(),
+                &crate::mesh::ValidateOptions::default(),
+            )
+            .unwrap()
+            .outward_triangles();
+            let o = OptimizeOptions::default();
+            let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
+            let w = Weights::from_area_weight(o.area_weight);
+            let before = energy_of(&sphere, &refs, &tris, w);
+            let stats = optimize(&mut sphere, &reference, &tris, &o, &Threads::new(2).unwrap(), &mut Progress::none()).unwrap();
+            let after = energy_of(&sphere, &refs, &tris, w);
+            assert!(stats.moves > 0 && after < before, "{}: {before} -> {after}", s.name);
+            for t in &tris {
+                let [a, b, c] = t.map(|v| sphere[v as usize]);
+                assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
+            }
+        }
+    }
+
+    #[test]
+    fn the_area_weight_trades_angles_for_area() {
+        let s = shapes::bent_dumbbell(3);
+        let run = |w: f64| {
+            let opts = Options {
+                area_weight: Some(w),
+                ..Options::default()
+            };
+            let out = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none()).unwrap();
+            metrics::measure(&s.positions, &out.sphere, &s.triangles)
+        };
+        let (conformal, authalic) = (run(0.0), run(0.97));
+        assert!(authalic.log_area_std < 0.5 * conformal.log_area_std, "{} vs {}", authalic.log_area_std, conformal.log_area_std);
+        assert!(conformal.angle_mean < authalic.angle_mean, "{} vs {}", conformal.angle_mean, authalic.angle_mean);
+    }
 }

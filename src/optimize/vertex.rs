@@ -42,6 +42,36 @@ fn star_energy(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> f64
 /// a tenth of its star is below this fraction of the star's energy.
 const CONVERGED: f64 = 1e-4;
 
+/// A star whose energy is above this many times its least tries the jump
+/// toward the centroid of its ring first.
+const JUMP_ABOVE: f64 = 4.0;
+
+/// From `q` toward the centroid of the ring (each neighbour counts once: it
+/// closes two faces of the fan), along the great circle: the first of the
+/// full, half and quarter steps that lowers the star's energy and passes
+/// the exact check.
+fn jump(q: DVec3, e0: f64, star: &[StarFace], sphere: &[DVec3], w: Weights) -> Option<DVec3> {
+    let mut c = DVec3::ZERO;
+    for f in star {
+        c += sphere[f.a as usize] + sphere[f.b as usize];
+    }
+    let target = unit(c)?;
+    let mut t = 1.0;
+    for _ in 0..3 {
+        if let Some(qn) = unit(q + t * (target - q))
+            && qn != q
+            && star_energy(qn, star, sphere, w) < e0
+            && star
+                .iter()
+                .all(|f| positive(qn, sphere[f.a as usize], sphere[f.b as usize]))
+        {
+            return Some(qn);
+        }
+        t *= 0.5;
+    }
+    None
+}
+
 /// Halvings of the step before a vertex is left where it is.
 const HALVINGS: u32 = 12;
 
@@ -66,6 +96,18 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
     let g2 = [g.dot(t1), g.dot(t2)];
     if !(g2[0] * g2[0] + g2[1] * g2[1] > 0.0) || !e0.is_finite() {
         return None;
+    }
+    // A star far from its least energy (a crushed corner, a sliver):
+    // first the jump toward the centroid of the ring, which opens crushed
+    // stars that Newton steps, hemmed in by the barrier, only nibble at.
+    let least: f64 = star
+        .iter()
+        .map(|f| f.r.share * (w.angle + w.area + w.product))
+        .sum();
+    if e0 > JUMP_ABOVE * least
+        && let Some(q) = jump(q, e0, star, sphere, w)
+    {
+        return Some(q);
     }
     // Converged: a move across a tenth of the star would gain too little.
     if (g2[0] * g2[0] + g2[1] * g2[1]).sqrt() * 0.1 * near.sqrt() < CONVERGED * e0 {
