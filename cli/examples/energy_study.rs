@@ -3,6 +3,9 @@
 //! distortion figures and the time of the stages that the optimizer runs in.
 //!
 //!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N]
+//!
+//! With `WORST=1` in the environment it also prints, per map, the eight
+//! largest terms of eq. (5) (which faces dominate the D_A mean).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -73,13 +76,14 @@ fn main() {
                         for t in terms.iter().take(8) { eprintln!("  term {:.3e} ({:.1}% of sum) face {} input {:.2} deg sphere {:.4} deg area ratio {:.3e}", t.0, 100.0*t.0/tot, t.1, t.2, t.3, t.4); }
                     }
                     println!(
-                        "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | - | {} |",
+                        "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | {} | {} |",
                         m.positions.len(),
                         r.time_reinsert,
                         r.time_relax,
                         d.log_area_std,
                         d.angle_mean,
                         d.area,
+                        r.optimize_levels,
                         r.relax_moves
                     );
                 }
