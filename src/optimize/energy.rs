@@ -152,17 +152,76 @@ fn parts(p: &[DVec3; 3], r: &FaceRef) -> Option<Parts> {
     Some(Parts { n, c, num, den, e })
 }
 
+/// The value of a face's energy and what its derivatives need: the
+/// [`Parts`], the chord and spherical areas, the target area, and the
+/// coefficients of the energy's derivative with respect to `C`, the chord
+/// area and the spherical area.
+struct Terms {
+    q: Parts,
+    nh: DVec3,
+    chord: f64,
+    sph: f64,
+    target: f64,
+    energy: f64,
+    /// Weights of the angle term's and the area term's derivatives
+    /// (`share * (angle + product * area term)` and the converse).
+    km: f64,
+    ka: f64,
+}
+
+#[inline]
+fn terms(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<Terms> {
+    let q = parts(p, r)?;
+    let len = q.n.length();
+    let chord = 0.5 * len;
+    let target = FOUR_PI * r.share;
+    let sph = 2.0 * q.num.atan2(q.den);
+    let ratio = sph / target;
+    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
+    Some(Terms {
+        nh: q.n / len,
+        q,
+        chord,
+        sph,
+        target,
+        energy: r.share * (w.angle * m + w.area * a + w.product * m * a),
+        km: r.share * (w.angle + w.product * a),
+        ka: r.share * (w.area + w.product * m),
+    })
+}
+
+impl Terms {
+    /// The derivatives of `C`, the chord area and the spherical area with
+    /// respect to corner `i` (Euclidean; their tangent parts are the
+    /// derivatives along the sphere).
+    #[inline]
+    fn corner(&self, p: &[DVec3; 3], r: &FaceRef, i: usize) -> (DVec3, DVec3, DVec3) {
+        let (j, l) = ((i + 1) % 3, (i + 2) % 3);
+        let e = self.q.e;
+        // e[j] = p_i - p_l, e[l] = p_j - p_i.
+        let dc = 2.0 * r.cot[j] * e[j] - 2.0 * r.cot[l] * e[l];
+        let dchord = 0.5 * self.nh.cross(e[i]);
+        let (num, den) = (self.q.num, self.q.den);
+        let dsph = 2.0 / (num * num + den * den) * (den * p[j].cross(p[l]) - num * (p[j] + p[l]));
+        (dc, dchord, dsph)
+    }
+
+    /// The energy's gradient from the derivatives of [`Terms::corner`].
+    #[inline]
+    fn gradient(&self, (dc, dchord, dsph): (DVec3, DVec3, DVec3)) -> DVec3 {
+        let chord = self.chord;
+        let dd_dc = self.km / (4.0 * chord);
+        let dd_dchord = -self.km * self.q.c / (4.0 * chord * chord);
+        let dd_dsph = self.ka * 0.5 * (1.0 / self.target - self.target / (self.sph * self.sph));
+        dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph
+    }
+}
+
 /// The energy `share * d` of a face (see the module notes); infinite when
 /// the face is not positively oriented or has no area.
 #[inline]
 pub fn face_energy(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> f64 {
-    let Some(q) = parts(p, r) else {
-        return f64::INFINITY;
-    };
-    let chord = 0.5 * q.n.length();
-    let ratio = 2.0 * q.num.atan2(q.den) / (FOUR_PI * r.share);
-    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
-    r.share * (w.angle * m + w.area * a + w.product * m * a)
+    terms(p, r, w).map_or(f64::INFINITY, |t| t.energy)
 }
 
 /// The energy of a face and its (Euclidean) gradient with respect to each
@@ -170,58 +229,9 @@ pub fn face_energy(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> f64 {
 /// where the energy is infinite.
 #[inline]
 pub fn face_gradient(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<(f64, [DVec3; 3])> {
-    let q = parts(p, r)?;
-    let len = q.n.length();
-    let chord = 0.5 * len;
-    let target = FOUR_PI * r.share;
-    let sph = 2.0 * q.num.atan2(q.den);
-    let ratio = sph / target;
-    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
-    let energy = r.share * (w.angle * m + w.area * a + w.product * m * a);
-    let km = r.share * (w.angle + w.product * a);
-    let ka = r.share * (w.area + w.product * m);
-    let dd_dc = km / (4.0 * chord);
-    let dd_dchord = -km * q.c / (4.0 * chord * chord);
-    let dd_dsph = ka * 0.5 * (1.0 / target - target / (sph * sph));
-    let k = 2.0 / (q.num * q.num + q.den * q.den);
-    let nh = q.n / len;
-    let e = q.e;
-    let mut g = [DVec3::ZERO; 3];
-    for i in 0..3 {
-        let (j, l) = ((i + 1) % 3, (i + 2) % 3);
-        // e[j] = p_i - p_l, e[l] = p_j - p_i.
-        let dchord = 0.5 * nh.cross(e[i]);
-        let dc = 2.0 * r.cot[j] * e[j] - 2.0 * r.cot[l] * e[l];
-        let dnum = p[j].cross(p[l]);
-        let dden = p[j] + p[l];
-        let dsph = k * (q.den * dnum - q.num * dden);
-        g[i] = dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph;
-    }
-    Some((energy, g))
-}
-
-/// [`face_gradient`] for the first corner only (the moving vertex of a star).
-#[inline]
-pub fn face_gradient_first(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<(f64, DVec3)> {
-    let q = parts(p, r)?;
-    let len = q.n.length();
-    let chord = 0.5 * len;
-    let target = FOUR_PI * r.share;
-    let sph = 2.0 * q.num.atan2(q.den);
-    let ratio = sph / target;
-    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
-    let energy = r.share * (w.angle * m + w.area * a + w.product * m * a);
-    let km = r.share * (w.angle + w.product * a);
-    let ka = r.share * (w.area + w.product * m);
-    let dd_dc = km / (4.0 * chord);
-    let dd_dchord = -km * q.c / (4.0 * chord * chord);
-    let dd_dsph = ka * 0.5 * (1.0 / target - target / (sph * sph));
-    let k = 2.0 / (q.num * q.num + q.den * q.den);
-    let e = q.e;
-    let dchord = 0.5 * (q.n / len).cross(e[0]);
-    let dc = 2.0 * r.cot[1] * e[1] - 2.0 * r.cot[2] * e[2];
-    let dsph = k * (q.den * p[1].cross(p[2]) - q.num * (p[1] + p[2]));
-    Some((energy, dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph))
+    let t = terms(p, r, w)?;
+    let g = [0, 1, 2].map(|i| t.gradient(t.corner(p, r, i)));
+    Some((t.energy, g))
 }
 
 /// The energy of a face, its (Euclidean) gradient with respect to the
@@ -238,32 +248,19 @@ pub fn face_newton_first(
     t1: DVec3,
     t2: DVec3,
 ) -> Option<(f64, DVec3, [f64; 3])> {
-    let q = parts(p, r)?;
-    let len = q.n.length();
-    let chord = 0.5 * len;
-    let target = FOUR_PI * r.share;
-    let sph = 2.0 * q.num.atan2(q.den);
-    let ratio = sph / target;
-    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
-    let energy = r.share * (w.angle * m + w.area * a + w.product * m * a);
-    let km = r.share * (w.angle + w.product * a);
-    let ka = r.share * (w.area + w.product * m);
-    let e = q.e;
-    let nh = q.n / len;
-    // First derivatives of C, the chord area A and the spherical area S.
-    let dc = 2.0 * r.cot[1] * e[1] - 2.0 * r.cot[2] * e[2];
-    let da = 0.5 * nh.cross(e[0]);
-    let k = 2.0 / (q.num * q.num + q.den * q.den);
-    let ds = k * (q.den * p[1].cross(p[2]) - q.num * (p[1] + p[2]));
-    let dm = dc / (4.0 * chord) - q.c * da / (4.0 * chord * chord);
-    let dr = 0.5 * (1.0 / target - target / (sph * sph)) * ds;
-    let grad = km * dm + ka * dr;
+    let t = terms(p, r, w)?;
+    let (dc, da, ds) = t.corner(p, r, 0);
+    let (chord, c) = (t.chord, t.q.c);
+    // The same gradient as [`Terms::gradient`], grouped by term.
+    let dm = dc / (4.0 * chord) - c * da / (4.0 * chord * chord);
+    let dr = 0.5 * (1.0 / t.target - t.target / (t.sph * t.sph)) * ds;
+    let grad = t.km * dm + t.ka * dr;
     // Second derivatives, in the tangent basis.
     let (c1, c2) = ([dc.dot(t1), dc.dot(t2)], [da.dot(t1), da.dot(t2)]);
     let st = [ds.dot(t1), ds.dot(t2)];
     let u = p[1] - p[2];
     let (k1, k2) = (t1.cross(u), t2.cross(u));
-    let (n1, n2) = (nh.dot(k1), nh.dot(k2));
+    let (n1, n2) = (t.nh.dot(k1), t.nh.dot(k2));
     let ha = [
         (k1.dot(k1) - n1 * n1) / (4.0 * chord),
         (k1.dot(k2) - n1 * n2) / (4.0 * chord),
@@ -273,16 +270,17 @@ pub fn face_newton_first(
     let (a1, a2, a3) = (4.0 * chord, 4.0 * chord * chord, 2.0 * chord * chord * chord);
     let hm = |i: usize, j: usize, h_a: f64| {
         let delta = if i == j { 1.0 } else { 0.0 };
-        hc * delta / a1 - (c1[i] * c2[j] + c2[i] * c1[j]) / a2 + q.c * c2[i] * c2[j] / a3
-            - q.c * h_a / a2
+        hc * delta / a1 - (c1[i] * c2[j] + c2[i] * c1[j]) / a2 + c * c2[i] * c2[j] / a3
+            - c * h_a / a2
     };
-    let gs = target / (sph * sph * sph);
+    let gs = t.target / (t.sph * t.sph * t.sph);
+    let (km, ka) = (t.km, t.ka);
     let h = [
         km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0],
         km * hm(0, 1, ha[1]) + ka * gs * st[0] * st[1],
         km * hm(1, 1, ha[2]) + ka * gs * st[1] * st[1],
     ];
-    Some((energy, grad, h))
+    Some((t.energy, grad, h))
 }
 
 const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
@@ -314,8 +312,6 @@ mod tests {
         for w in [0.0, 0.5, 0.97] {
             let w = Weights::from_area_weight(w);
             let (e, g) = face_gradient(&p, &r, w).unwrap();
-            let (e1, g1) = face_gradient_first(&p, &r, w).unwrap();
-            assert!((e - e1).abs() < 1e-14 && (g[0] - g1).length() < 1e-12);
             assert!((e - face_energy(&p, &r, w)).abs() < 1e-14);
             for i in 0..3 {
                 for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
@@ -340,14 +336,14 @@ mod tests {
         let w = Weights { angle: 1.0, area: 0.0, product: 0.0 };
         let (t1, t2) = p[0].any_orthonormal_pair();
         let (e, g, h) = face_newton_first(&p, &r, w, t1, t2).unwrap();
-        let (e1, g1) = face_gradient_first(&p, &r, w).unwrap();
-        assert!((e - e1).abs() < 1e-14 && (g - g1).length() < 1e-12);
+        let (e1, g1) = face_gradient(&p, &r, w).unwrap();
+        assert!((e - e1).abs() < 1e-14 && (g - g1[0]).length() < 1e-12);
         // Euclidean second derivatives of the energy along t1, t2 (moving p0 off the sphere).
         let hd = 1e-5;
         let grad_at = |d: DVec3| {
             let mut q = p;
             q[0] += d;
-            face_gradient_first(&q, &r, w).unwrap().1
+            face_gradient(&q, &r, w).unwrap().1[0]
         };
         let fd = |a: DVec3, b: DVec3| (grad_at(hd * b).dot(a) - grad_at(-hd * b).dot(a)) / (2.0 * hd);
         for (x, y) in [(fd(t1, t1), h[0]), (fd(t1, t2), h[1]), (fd(t2, t2), h[2])] {
