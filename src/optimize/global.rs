@@ -22,6 +22,7 @@ use glam::DVec3;
 
 use super::energy::{FaceRef, Weights, face_energy, face_gradient};
 use super::guard::{positive, unit};
+use super::{FixedMesh, Topology, corner_of};
 use rayon::prelude::*;
 
 /// The regularization of the preconditioner (relative to the unit weights of the graph Laplacian).
@@ -60,9 +61,6 @@ pub struct Global {
     /// Graph Laplacian: the neighbours of each vertex (compressed rows).
     offsets: Vec<u32>,
     nbrs: Vec<u32>,
-    /// The corners (`3 * face + i`) of each vertex (compressed rows).
-    corner_offsets: Vec<u32>,
-    corners: Vec<u32>,
     /// Per face: its energy and the gradient at its corners.
     fe: Vec<f64>,
     fg: Vec<[DVec3; 3]>,
@@ -78,33 +76,19 @@ pub struct Global {
 }
 
 impl Global {
-    pub fn new(n: usize, tris: &[[u32; 3]]) -> Global {
-        // The corners of each vertex, then its neighbours from them (each
-        // neighbour of a closed fan appears twice: sorted and deduplicated).
-        let mut corner_offsets = vec![0u32; n + 1];
-        for &v in tris.iter().flatten() {
-            corner_offsets[v as usize + 1] += 1;
-        }
-        for i in 0..n {
-            corner_offsets[i + 1] += corner_offsets[i];
-        }
-        let mut fill = corner_offsets.clone();
-        let mut corners = vec![0u32; 3 * tris.len()];
-        for (f, t) in tris.iter().enumerate() {
-            for (i, &v) in t.iter().enumerate() {
-                corners[fill[v as usize] as usize] = (3 * f + i) as u32;
-                fill[v as usize] += 1;
-            }
-        }
-        drop(fill);
+    /// The buffers for `mesh`, and its graph Laplacian (the neighbours of
+    /// each vertex from its faces; each neighbour of a closed fan appears
+    /// twice: sorted and deduplicated).
+    pub fn new(mesh: &FixedMesh) -> Global {
+        let (n, tris) = (mesh.vertex_count(), mesh.tris());
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0u32);
         let mut nbrs: Vec<u32> = Vec::with_capacity(3 * tris.len());
-        for v in 0..n {
+        for v in 0..n as u32 {
             let start = nbrs.len();
-            for &c in &corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize] {
-                let t = tris[c as usize / 3];
-                let i = c as usize % 3;
+            for &f in mesh.faces_of(v) {
+                let t = mesh.tri(f);
+                let i = corner_of(t, v);
                 nbrs.push(t[(i + 1) % 3]);
                 nbrs.push(t[(i + 2) % 3]);
             }
@@ -123,8 +107,6 @@ impl Global {
         Global {
             offsets,
             nbrs,
-            corner_offsets,
-            corners,
             fe: vec![0.0; tris.len()],
             fg: vec![[DVec3::ZERO; 3]; tris.len()],
             x: z.clone(),
@@ -219,7 +201,8 @@ impl Global {
     /// a lower energy when the step was taken. Returns whether it was,
     /// and the energy before the step (infinite if a face is positive by
     /// the exact test only).
-    pub fn step(&mut self, sphere: &mut [DVec3], tris: &[[u32; 3]], refs: &[FaceRef], w: Weights) -> (bool, f64) {
+    pub fn step(&mut self, mesh: &FixedMesh, sphere: &mut [DVec3], refs: &[FaceRef], w: Weights) -> (bool, f64) {
+        let tris = mesh.tris();
         let pos: &[DVec3] = sphere;
         self.fe
             .par_iter_mut()
@@ -241,11 +224,11 @@ impl Global {
             return (false, f64::INFINITY);
         }
         {
-            let (co, corners, fg) = (&self.corner_offsets, &self.corners, &self.fg);
+            let fg = &self.fg;
             self.g.par_iter_mut().enumerate().for_each(|(v, g)| {
                 let mut acc = DVec3::ZERO;
-                for &c in &corners[co[v] as usize..co[v + 1] as usize] {
-                    acc += fg[c as usize / 3][c as usize % 3];
+                for &f in mesh.faces_of(v as u32) {
+                    acc += fg[f as usize][corner_of(mesh.tri(f), v as u32)];
                 }
                 let q = pos[v];
                 *g = acc - acc.dot(q) * q;

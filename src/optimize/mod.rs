@@ -127,6 +127,21 @@ impl<'a> FixedMesh<'a> {
     }
 }
 
+impl<'a> FixedMesh<'a> {
+    pub fn tris(&self) -> &'a [[u32; 3]] {
+        self.tris
+    }
+    pub fn vertex_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+}
+
+/// The corner (0, 1 or 2) at which face `t` has vertex `v` (0 if it has not).
+#[inline]
+pub fn corner_of(t: [u32; 3], v: u32) -> usize {
+    t.iter().position(|&x| x == v).unwrap_or(0)
+}
+
 impl Topology for FixedMesh<'_> {
     #[inline]
     fn faces_of(&self, v: u32) -> &[u32] {
@@ -150,7 +165,7 @@ fn step_vertex<T: Topology>(
     star.clear();
     for &f in topo.faces_of(v) {
         let t = topo.tri(f);
-        let i = t.iter().position(|&x| x == v).unwrap_or(0);
+        let i = corner_of(t, v);
         star.push(StarFace {
             a: t[(i + 1) % 3],
             b: t[(i + 2) % 3],
@@ -331,7 +346,7 @@ pub fn optimize_embedding(
         .filter(|&v| !mesh.faces_of(v).is_empty())
         .collect();
     let classes = colour_classes(&mesh, sphere.len(), &vertices);
-    let mut global = global::Global::new(sphere.len(), tris);
+    let mut global = global::Global::new(&mesh);
     let mut moved = Vec::new();
     let mut last = f64::INFINITY;
     for it in 0..iterations {
@@ -339,7 +354,7 @@ pub fn optimize_embedding(
             progress.report(stage, it as f64 / iterations as f64)?;
         }
         stats.iterations += 1;
-        let (stepped, e) = threads.run(|| global.step(sphere, tris, refs, w));
+        let (stepped, e) = threads.run(|| global.step(&mesh, sphere, refs, w));
         stats.global_steps += stepped as u64;
         // Converged: the last iteration gained less than TOLERANCE of the energy.
         if last - e < TOLERANCE * e {
