@@ -25,6 +25,13 @@ pub struct StarFace {
     pub r: FaceRef,
 }
 
+/// Every face of the star positive with its vertex at `q` (exact).
+#[inline]
+fn star_positive(q: DVec3, star: &[StarFace], sphere: &[DVec3]) -> bool {
+    star.iter()
+        .all(|f| positive(q, sphere[f.a as usize], sphere[f.b as usize]))
+}
+
 #[inline]
 fn star_energy(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> f64 {
     let mut e = 0.0;
@@ -61,9 +68,7 @@ fn jump(q: DVec3, e0: f64, star: &[StarFace], sphere: &[DVec3], w: Weights) -> O
         if let Some(qn) = unit(q + t * (target - q))
             && qn != q
             && star_energy(qn, star, sphere, w) < e0
-            && star
-                .iter()
-                .all(|f| positive(qn, sphere[f.a as usize], sphere[f.b as usize]))
+            && star_positive(qn, star, sphere)
         {
             return Some(qn);
         }
@@ -155,10 +160,7 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
             && qn != q
         {
             let e = star_energy(qn, star, sphere, w);
-            if e <= e0 + 1e-4 * t * slope
-                && star
-                    .iter()
-                    .all(|f| positive(qn, sphere[f.a as usize], sphere[f.b as usize]))
+            if e <= e0 + 1e-4 * t * slope && star_positive(qn, star, sphere)
             {
                 return Some(qn);
             }
