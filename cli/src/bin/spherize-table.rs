@@ -669,12 +669,14 @@ fn target_lines(rows: &[Row]) -> Vec<String> {
             None => Err("not run".into()),
         }
     };
+    // The row of the mesh a reference figure is for.
+    let row_of = |rf: &Reference| {
+        real.iter()
+            .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
+    };
     for rf in &REFERENCES {
         let target = "balanced <= Praun-Hoppe";
-        match real
-            .iter()
-            .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
-        {
+        match row_of(rf) {
             None => verdict(
                 false,
                 format!("{target}, {}: mesh not among the inputs", rf.mesh),
@@ -716,10 +718,7 @@ fn target_lines(rows: &[Row]) -> Vec<String> {
     for rf in REFERENCES.iter().filter(|x| x.scm_angle_mean.is_some()) {
         let scm = rf.scm_angle_mean.unwrap();
         let target = format!("conformal D_A mean <= {CONFORMAL_OVER_SCM} x SCM");
-        match real
-            .iter()
-            .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
-        {
+        match row_of(rf) {
             None => verdict(
                 false,
                 format!("{target}, {}: mesh not among the inputs", rf.mesh),
