@@ -433,9 +433,10 @@ fn optimize_level(
     let mut local: Vec<DVec3> = sub.vertices.iter().map(|&v| sphere[v as usize]).collect();
     let extra = (COARSE_WORK / sub.vertices.len().max(1)) as u32;
     let iterations = sweeps.max(extra.min(20));
+    let mesh = optimize::FixedMesh::new(local.len(), &sub.tris);
     let Ok(st) = optimize::optimize_embedding(
         &mut local,
-        &sub.tris,
+        &mesh,
         &local_refs,
         weights,
         iterations,

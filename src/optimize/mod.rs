@@ -329,7 +329,7 @@ const TOLERANCE: f64 = 1e-4;
 /// face. Every accepted step keeps every face positive (exact check).
 pub fn optimize_embedding(
     sphere: &mut [DVec3],
-    tris: &[[u32; 3]],
+    mesh: &FixedMesh,
     refs: &[FaceRef],
     w: Weights,
     iterations: u32,
@@ -338,15 +338,15 @@ pub fn optimize_embedding(
     stage: Option<Stage>,
 ) -> Result<OptimizeStats> {
     let mut stats = OptimizeStats::default();
+    let tris = mesh.tris();
     if iterations == 0 || tris.is_empty() {
         return Ok(stats);
     }
-    let mesh = FixedMesh::new(sphere.len(), tris);
     let vertices: Vec<u32> = (0..sphere.len() as u32)
         .filter(|&v| !mesh.faces_of(v).is_empty())
         .collect();
-    let classes = colour_classes(&mesh, sphere.len(), &vertices);
-    let mut global = global::Global::new(&mesh);
+    let classes = colour_classes(mesh, sphere.len(), &vertices);
+    let mut global = global::Global::new(mesh);
     let mut moved = Vec::new();
     let mut last = f64::INFINITY;
     for it in 0..iterations {
@@ -354,14 +354,14 @@ pub fn optimize_embedding(
             progress.report(stage, it as f64 / iterations as f64)?;
         }
         stats.iterations += 1;
-        let (stepped, e) = threads.run(|| global.step(&mesh, sphere, refs, w));
+        let (stepped, e) = threads.run(|| global.step(mesh, sphere, refs, w));
         stats.global_steps += stepped as u64;
         // Converged: the last iteration gained less than TOLERANCE of the energy.
         if last - e < TOLERANCE * e {
             break;
         }
         last = e;
-        stats.moves += threads.run(|| sweep_classes(&mesh, &classes, sphere, refs, w, &mut moved));
+        stats.moves += threads.run(|| sweep_classes(mesh, &classes, sphere, refs, w, &mut moved));
     }
     Ok(stats)
 }
@@ -378,6 +378,11 @@ pub fn optimize(
     threads: &Threads,
     progress: &mut Progress,
 ) -> Result<OptimizeStats> {
+    if opts.iterations == 0 || tris.is_empty() {
+        progress.report(Stage::Relax, 1.0)?;
+        return Ok(OptimizeStats::default());
+    }
+    let mesh = FixedMesh::new(sphere.len(), tris);
     let refs = face_refs(
         reference,
         tris,
@@ -386,10 +391,8 @@ pub fn optimize(
     );
     let w = Weights::from_area_weight(opts.area_weight);
     let mut stats =
-        optimize_embedding(sphere, tris, &refs, w, opts.iterations, threads, progress, Some(Stage::Relax))?;
-    if opts.iterations > 0 {
-        stats.moves += crushed_sweeps(sphere, reference, tris, &refs, w);
-    }
+        optimize_embedding(sphere, &mesh, &refs, w, opts.iterations, threads, progress, Some(Stage::Relax))?;
+    stats.moves += crushed_sweeps(sphere, reference, &mesh, &refs, w);
     progress.report(Stage::Relax, 1.0)?;
     Ok(stats)
 }
@@ -416,11 +419,11 @@ fn crushed(sphere: &[DVec3], reference: &[DVec3], tris: &[[u32; 3]], f: usize) -
 fn crushed_sweeps(
     sphere: &mut [DVec3],
     reference: &[DVec3],
-    tris: &[[u32; 3]],
+    mesh: &FixedMesh,
     refs: &[FaceRef],
     w: Weights,
 ) -> u64 {
-    let mesh = FixedMesh::new(sphere.len(), tris);
+    let tris = mesh.tris();
     let mut faces: Vec<u32> = (0..tris.len()).filter(|&f| crushed(sphere, reference, tris, f)).map(|f| f as u32).collect();
     let (mut best, mut stall, mut visits, mut moves) = (usize::MAX, 0, 0usize, 0u64);
     let budget = (CRUSHED_BUDGET * sphere.len() as f64) as usize;
@@ -454,7 +457,7 @@ fn crushed_sweeps(
         }
         verts.sort_unstable();
         visits += verts.len();
-        moves += sweep(&mesh, &verts, sphere, refs, w, &mut star);
+        moves += sweep(mesh, &verts, sphere, refs, w, &mut star);
         // Only faces around the visited vertices can have changed.
         let mut near: Vec<u32> = verts.iter().flat_map(|&v| mesh.faces_of(v).iter().copied()).collect();
         near.sort_unstable();
