@@ -20,8 +20,8 @@ pub mod certify;
 pub mod flatten;
 pub mod metrics;
 pub mod normalize;
-pub mod reinsert;
 pub mod optimize;
+pub mod reinsert;
 pub mod simplify;
 pub mod visibility;
 

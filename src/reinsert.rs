@@ -77,11 +77,11 @@
 use glam::DVec3;
 
 use crate::error::{Result, Status, err};
+use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
+use crate::optimize::{self, FaceRef, Threads, Weights, energy::reference_cots};
 use crate::predicates::orient_origin;
 use crate::progress::{Progress, Stage};
 use crate::progressive::{Collapse, ProgressiveMesh};
-use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
-use crate::optimize::{self, FaceRef, Threads, Weights, energy::reference_cots};
 
 /// Options of [`reinsert_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -313,7 +313,14 @@ pub fn reinsert_with(
     // Small levels are optimized more often (every coarse_ratio): they are
     // cheap, and where a long thin part is laid out before its rings crowd.
     let coarse_ratio = opts.coarse_ratio.clamp(1.01, ratio);
-    let grow = |m: usize| m as f64 * if m < opts.coarse_below { coarse_ratio } else { ratio };
+    let grow = |m: usize| {
+        m as f64
+            * if m < opts.coarse_below {
+                coarse_ratio
+            } else {
+                ratio
+            }
+    };
     let mut next_level = grow(work.alive.len());
     // The levels keep at least a little area term: with angles alone a long
     // part is crushed exponentially while the mesh is coarse, past what
@@ -398,7 +405,14 @@ pub fn reinsert_with(
             }
             renew(pm, sphere, shape, opts, &work, &mut stats, threads);
             stats.levels += 1;
-            level_refs(pm, shape, &work.alive, &work.cluster, min_angle, &mut work.refs);
+            level_refs(
+                pm,
+                shape,
+                &work.alive,
+                &work.cluster,
+                min_angle,
+                &mut work.refs,
+            );
             stats.moves +=
                 optimize_level(pm, sphere, &work.refs, weights, opts.level_sweeps, threads);
             next_level = grow(work.alive.len());
@@ -1168,10 +1182,7 @@ fn half_tan(a: DVec3, b: DVec3) -> f64 {
 /// whose areas are proportional to `mu` (in least squares) solves a 2x2
 /// system. `None` when a neighbour is not in the open hemisphere of `p` or
 /// the system is singular.
-fn area_target(
-    p: DVec3,
-    faces: impl Iterator<Item = (DVec3, DVec3, f64)>,
-) -> Option<DVec3> {
+fn area_target(p: DVec3, faces: impl Iterator<Item = (DVec3, DVec3, f64)>) -> Option<DVec3> {
     let (e1, e2) = p.any_orthonormal_pair();
     // In one pass: with c_k twice the fan area of face k at the current
     // position and g_k its gradient, the wanted change is
@@ -1332,8 +1343,15 @@ mod tests {
             for &v in &sub.vertices {
                 sphere[v as usize] = pos[v as usize];
             }
-            let stats = reinsert(&mut pm, &mut sphere, &reference, 0.5, &Threads::new(2).unwrap(), &mut Progress::none())
-                .unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            let stats = reinsert(
+                &mut pm,
+                &mut sphere,
+                &reference,
+                0.5,
+                &Threads::new(2).unwrap(),
+                &mut Progress::none(),
+            )
+            .unwrap_or_else(|e| panic!("{}: {e}", s.name));
             assert_eq!(stats.splits as usize, s.positions.len() - 4);
             certify(&sphere, &tris).unwrap_or_else(|e| panic!("{}: {e}", s.name));
         }
@@ -1429,7 +1447,15 @@ mod tests {
             .find(|&v| pm.is_vertex_alive(v))
             .unwrap();
         sphere[v as usize] = -sphere[v as usize];
-        let e = reinsert(&mut pm, &mut sphere, &reference, 0.5, &Threads::new(2).unwrap(), &mut Progress::none()).unwrap_err();
+        let e = reinsert(
+            &mut pm,
+            &mut sphere,
+            &reference,
+            0.5,
+            &Threads::new(2).unwrap(),
+            &mut Progress::none(),
+        )
+        .unwrap_err();
         assert_eq!(e.status, Status::CertificationFailed);
     }
 
@@ -1456,7 +1482,13 @@ mod tests {
             pm.split();
         }
         // The split-off vertices need positions: lay the level out afresh.
-        assert!(reembed(&pm, &mut sphere, &reference, &opts, &Threads::new(2).unwrap()));
+        assert!(reembed(
+            &pm,
+            &mut sphere,
+            &reference,
+            &opts,
+            &Threads::new(2).unwrap()
+        ));
         let sub = pm.extract();
         let local: Vec<DVec3> = sub.vertices.iter().map(|&v| sphere[v as usize]).collect();
         certify(&local, &sub.tris).unwrap();

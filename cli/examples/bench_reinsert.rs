@@ -23,10 +23,10 @@ use std::time::Instant;
 use glam::DVec3;
 use spherize::certify::certify;
 use spherize::normalize::pca_normalize;
+use spherize::optimize::{OptimizeOptions, Threads, optimize};
 use spherize::progress::Progress;
 use spherize::progressive::ProgressiveMesh;
 use spherize::reinsert::{ReinsertOptions, reinsert_with, shortest_edge_collapses};
-use spherize::optimize::{OptimizeOptions, Threads, optimize};
 use spherize::visibility::fallback;
 use spherize::{Mesh, ValidateOptions, shapes};
 use spherize_cli::io::{ReadOptions, read_mesh};
@@ -164,9 +164,16 @@ fn run_case(
         let t = Instant::now();
         let mut moves = 0;
         if let Some(ro) = relax {
-            moves = optimize(&mut sphere, &reference, &tris, ro, &threads, &mut Progress::none())
-                .expect("optimize")
-                .moves;
+            moves = optimize(
+                &mut sphere,
+                &reference,
+                &tris,
+                ro,
+                &threads,
+                &mut Progress::none(),
+            )
+            .expect("optimize")
+            .moves;
         }
         let t_rel = t.elapsed().as_secs_f64();
         let t = Instant::now();

@@ -267,7 +267,11 @@ pub fn face_newton_first(
         (k2.dot(k2) - n2 * n2) / (4.0 * chord),
     ];
     let hc = 2.0 * (r.cot[1] + r.cot[2]);
-    let (a1, a2, a3) = (4.0 * chord, 4.0 * chord * chord, 2.0 * chord * chord * chord);
+    let (a1, a2, a3) = (
+        4.0 * chord,
+        4.0 * chord * chord,
+        2.0 * chord * chord * chord,
+    );
     let hm = |i: usize, j: usize, h_a: f64| {
         let delta = if i == j { 1.0 } else { 0.0 };
         hc * delta / a1 - (c1[i] * c2[j] + c2[i] * c1[j]) / a2 + c * c2[i] * c2[j] / a3
@@ -320,7 +324,11 @@ mod tests {
                     a[i] += h * axis;
                     b[i] -= h * axis;
                     let fd = (face_energy(&a, &r, w) - face_energy(&b, &r, w)) / (2.0 * h);
-                    assert!((fd - g[i].dot(axis)).abs() < 1e-6 * (1.0 + fd.abs()), "{fd} {}", g[i].dot(axis));
+                    assert!(
+                        (fd - g[i].dot(axis)).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "{fd} {}",
+                        g[i].dot(axis)
+                    );
                 }
             }
         }
@@ -333,7 +341,11 @@ mod tests {
             cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
             share: 0.3,
         };
-        let w = Weights { angle: 1.0, area: 0.0, product: 0.0 };
+        let w = Weights {
+            angle: 1.0,
+            area: 0.0,
+            product: 0.0,
+        };
         let (t1, t2) = p[0].any_orthonormal_pair();
         let (e, g, h) = face_newton_first(&p, &r, w, t1, t2).unwrap();
         let (e1, g1) = face_gradient(&p, &r, w).unwrap();
@@ -345,7 +357,8 @@ mod tests {
             q[0] += d;
             face_gradient(&q, &r, w).unwrap().1[0]
         };
-        let fd = |a: DVec3, b: DVec3| (grad_at(hd * b).dot(a) - grad_at(-hd * b).dot(a)) / (2.0 * hd);
+        let fd =
+            |a: DVec3, b: DVec3| (grad_at(hd * b).dot(a) - grad_at(-hd * b).dot(a)) / (2.0 * hd);
         for (x, y) in [(fd(t1, t1), h[0]), (fd(t1, t2), h[1]), (fd(t2, t2), h[2])] {
             assert!((x - y).abs() < 1e-5 * (1.0 + x.abs()), "{x} {y}");
         }
@@ -356,7 +369,10 @@ mod tests {
         // A sphere face that is a scaled copy of its reference, with its
         // share of the sphere, has the least energy: 1 per unit share.
         let p = tri();
-        let (num, den) = (p[0].dot(p[1].cross(p[2])), 1.0 + p[0].dot(p[1]) + p[1].dot(p[2]) + p[2].dot(p[0]));
+        let (num, den) = (
+            p[0].dot(p[1].cross(p[2])),
+            1.0 + p[0].dot(p[1]) + p[1].dot(p[2]) + p[2].dot(p[0]),
+        );
         let share = 2.0 * num.atan2(den) / (4.0 * std::f64::consts::PI);
         let r = FaceRef {
             cot: reference_cots(p[0] * 3.0, p[1] * 3.0, p[2] * 3.0, 0.01),
@@ -364,7 +380,10 @@ mod tests {
         };
         let w = Weights::from_area_weight(0.5);
         let e = face_energy(&p, &r, w);
-        assert!((e - share * (w.angle + w.area + w.product)).abs() < 1e-12, "{e}");
+        assert!(
+            (e - share * (w.angle + w.area + w.product)).abs() < 1e-12,
+            "{e}"
+        );
         // Flipped: infinite.
         let q = [p[0], p[2], p[1]];
         assert_eq!(face_energy(&q, &r, w), f64::INFINITY);
@@ -375,8 +394,15 @@ mod tests {
     fn a_face_of_half_the_sphere_is_finite() {
         // Three points on a great circle, positive in exact arithmetic:
         // half the sphere.
-        let p = [DVec3::X, DVec3::Y, DVec3::new(-1.0, -1e-17, 0.0).normalize()];
-        let r = FaceRef { cot: [0.5; 3], share: 0.5 };
+        let p = [
+            DVec3::X,
+            DVec3::Y,
+            DVec3::new(-1.0, -1e-17, 0.0).normalize(),
+        ];
+        let r = FaceRef {
+            cot: [0.5; 3],
+            share: 0.5,
+        };
         if orient_origin(p[0], p[1], p[2]) == 1 {
             let e = face_energy(&p, &r, Weights::from_area_weight(1.0));
             assert!(e.is_finite());
@@ -385,10 +411,21 @@ mod tests {
 
     #[test]
     fn regularized_cotangents_are_a_triangle() {
-        let c = reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 1e-9, 0.0), 3f64.to_radians());
+        let c = reference_cots(
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.5, 1e-9, 0.0),
+            3f64.to_radians(),
+        );
         // The angles sum to pi.
-        let sum: f64 = c.iter().map(|&x| (1.0 / x).atan().rem_euclid(std::f64::consts::PI)).sum();
+        let sum: f64 = c
+            .iter()
+            .map(|&x| (1.0 / x).atan().rem_euclid(std::f64::consts::PI))
+            .sum();
         assert!((sum - std::f64::consts::PI).abs() < 1e-9, "{sum}");
-        assert_eq!(reference_cots(DVec3::ZERO, DVec3::X, DVec3::X, 0.05), [1.0 / 3f64.sqrt(); 3]);
+        assert_eq!(
+            reference_cots(DVec3::ZERO, DVec3::X, DVec3::X, 0.05),
+            [1.0 / 3f64.sqrt(); 3]
+        );
     }
 }

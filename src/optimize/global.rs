@@ -201,22 +201,28 @@ impl Global {
     /// a lower energy when the step was taken. Returns whether it was,
     /// and the energy before the step (infinite if a face is positive by
     /// the exact test only).
-    pub fn step(&mut self, mesh: &FixedMesh, sphere: &mut [DVec3], refs: &[FaceRef], w: Weights) -> (bool, f64) {
+    pub fn step(
+        &mut self,
+        mesh: &FixedMesh,
+        sphere: &mut [DVec3],
+        refs: &[FaceRef],
+        w: Weights,
+    ) -> (bool, f64) {
         let tris = mesh.tris();
         let pos: &[DVec3] = sphere;
         self.fe
             .par_iter_mut()
             .zip(self.fg.par_iter_mut())
             .zip(tris.par_iter().zip(refs.par_iter()))
-            .for_each(|((e, g), (t, r))| {
-                match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
+            .for_each(
+                |((e, g), (t, r))| match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
                     Some((fe, fg)) => {
                         *e = fe;
                         *g = fg;
                     }
                     None => *e = f64::INFINITY,
-                }
-            });
+                },
+            );
         let e0 = sum(&self.fe);
         if !e0.is_finite() {
             // A face positive by the exact test but not in floating
@@ -267,7 +273,11 @@ impl Global {
                 let (c0, c1, c2, c3) = coeffs(t);
                 *h = root_bracket(c0, c1, c2, c3);
             });
-        let hi_min = self.fe.par_iter().copied().reduce(|| f64::INFINITY, f64::min);
+        let hi_min = self
+            .fe
+            .par_iter()
+            .copied()
+            .reduce(|| f64::INFINITY, f64::min);
         let brackets = &self.fe;
         let t_max = tris
             .par_iter()
@@ -370,11 +380,19 @@ mod tests {
 
     #[test]
     fn safe_root_is_below_the_root() {
-        for &(c0, c1, c2, c3) in &[(1.0, -1.0, 0.0, 0.0), (1.0, 0.0, -4.0, 0.0), (2.0, -1.0, -1.0, -1.0), (1e-20, -1.0, -1e5, -1e9)] {
+        for &(c0, c1, c2, c3) in &[
+            (1.0, -1.0, 0.0, 0.0),
+            (1.0, 0.0, -4.0, 0.0),
+            (2.0, -1.0, -1.0, -1.0),
+            (1e-20, -1.0, -1e5, -1e9),
+        ] {
             let t = safe_root(c0, c1, c2, c3);
             let f = |t: f64| c0 + t * (c1 + t * (c2 + t * c3));
             assert!(t > 0.0 && f(t) > 0.0 && f(t * 1.01) < f(t));
-            assert!(f(t * (1.0 + 1e-6)) <= 0.0, "{t} is not within 1e-6 of the root");
+            assert!(
+                f(t * (1.0 + 1e-6)) <= 0.0,
+                "{t} is not within 1e-6 of the root"
+            );
         }
         assert_eq!(safe_root(1.0, 0.0, 0.0, 0.0), f64::INFINITY);
         assert_eq!(safe_root(0.0, -1.0, 0.0, 0.0), 0.0);

@@ -29,8 +29,8 @@
 //! are barriers (infinite for a degenerate triangle), so needles cost.
 
 pub mod energy;
-pub mod guard;
 pub mod global;
+pub mod guard;
 pub mod vertex;
 
 use glam::DVec3;
@@ -246,12 +246,18 @@ pub fn sweep_classes<T: Topology + Sync>(
         if class.len() >= PARALLEL_CLASS {
             class
                 .par_iter()
-                .map_init(Vec::new, |star, &v| step_vertex(topo, v, pos, refs, w, star))
+                .map_init(Vec::new, |star, &v| {
+                    step_vertex(topo, v, pos, refs, w, star)
+                })
                 .collect_into_vec(moved);
         } else {
             let mut star = Vec::new();
             moved.clear();
-            moved.extend(class.iter().map(|&v| step_vertex(topo, v, pos, refs, w, &mut star)));
+            moved.extend(
+                class
+                    .iter()
+                    .map(|&v| step_vertex(topo, v, pos, refs, w, &mut star)),
+            );
         }
         for (&v, q) in class.iter().zip(moved.iter()) {
             if let Some(q) = q {
@@ -300,7 +306,12 @@ pub struct OptimizeStats {
 /// The references of the faces of a mesh: cotangents of `reference`'s
 /// triangles (regularized below `min_angle` radians) and area shares
 /// (areas below `min_share` times the mean raised to it).
-pub fn face_refs(reference: &[DVec3], tris: &[[u32; 3]], min_angle: f64, min_share: f64) -> Vec<FaceRef> {
+pub fn face_refs(
+    reference: &[DVec3],
+    tris: &[[u32; 3]],
+    min_angle: f64,
+    min_share: f64,
+) -> Vec<FaceRef> {
     let areas: Vec<f64> = tris
         .iter()
         .map(|t| energy::chord_area(&t.map(|v| reference[v as usize])))
@@ -314,7 +325,11 @@ pub fn face_refs(reference: &[DVec3], tris: &[[u32; 3]], min_angle: f64, min_sha
             let [p0, p1, p2] = t.map(|v| reference[v as usize]);
             FaceRef {
                 cot: energy::reference_cots(p0, p1, p2, min_angle),
-                share: if total > 0.0 { a.max(floor) / total } else { 1.0 / tris.len() as f64 },
+                share: if total > 0.0 {
+                    a.max(floor) / total
+                } else {
+                    1.0 / tris.len() as f64
+                },
             }
         })
         .collect()
@@ -390,8 +405,16 @@ pub fn optimize(
         opts.min_share,
     );
     let w = Weights::from_area_weight(opts.area_weight);
-    let mut stats =
-        optimize_embedding(sphere, &mesh, &refs, w, opts.iterations, threads, progress, Some(Stage::Relax))?;
+    let mut stats = optimize_embedding(
+        sphere,
+        &mesh,
+        &refs,
+        w,
+        opts.iterations,
+        threads,
+        progress,
+        Some(Stage::Relax),
+    )?;
     stats.moves += crushed_sweeps(sphere, reference, &mesh, &refs, w);
     progress.report(Stage::Relax, 1.0)?;
     Ok(stats)
@@ -407,8 +430,16 @@ const CRUSHED_BUDGET: f64 = 0.5;
 /// Faces with a crushed corner (planar angles of the sphere mesh and of the input).
 fn crushed(sphere: &[DVec3], reference: &[DVec3], tris: &[[u32; 3]], f: usize) -> bool {
     let t = tris[f];
-    let s = crate::metrics::angles(sphere[t[0] as usize], sphere[t[1] as usize], sphere[t[2] as usize]);
-    let m = crate::metrics::angles(reference[t[0] as usize], reference[t[1] as usize], reference[t[2] as usize]);
+    let s = crate::metrics::angles(
+        sphere[t[0] as usize],
+        sphere[t[1] as usize],
+        sphere[t[2] as usize],
+    );
+    let m = crate::metrics::angles(
+        reference[t[0] as usize],
+        reference[t[1] as usize],
+        reference[t[2] as usize],
+    );
     (0..3).any(|i| s[i] * CRUSHED < m[i])
 }
 
@@ -424,7 +455,10 @@ fn crushed_sweeps(
     w: Weights,
 ) -> u64 {
     let tris = mesh.tris();
-    let mut faces: Vec<u32> = (0..tris.len()).filter(|&f| crushed(sphere, reference, tris, f)).map(|f| f as u32).collect();
+    let mut faces: Vec<u32> = (0..tris.len())
+        .filter(|&f| crushed(sphere, reference, tris, f))
+        .map(|f| f as u32)
+        .collect();
     let (mut best, mut stall, mut visits, mut moves) = (usize::MAX, 0, 0usize, 0u64);
     let budget = (CRUSHED_BUDGET * sphere.len() as f64) as usize;
     let mut star = Vec::new();
@@ -459,14 +493,20 @@ fn crushed_sweeps(
         visits += verts.len();
         moves += sweep(mesh, &verts, sphere, refs, w, &mut star);
         // Only faces around the visited vertices can have changed.
-        let mut near: Vec<u32> = verts.iter().flat_map(|&v| mesh.faces_of(v).iter().copied()).collect();
+        let mut near: Vec<u32> = verts
+            .iter()
+            .flat_map(|&v| mesh.faces_of(v).iter().copied())
+            .collect();
         near.sort_unstable();
         near.dedup();
         for &v in &verts {
             mark[v as usize] = false;
         }
         faces.retain(|f| near.binary_search(f).is_err());
-        faces.extend(near.into_iter().filter(|&f| crushed(sphere, reference, tris, f as usize)));
+        faces.extend(
+            near.into_iter()
+                .filter(|&f| crushed(sphere, reference, tris, f as usize)),
+        );
         faces.sort_unstable();
     }
     moves
@@ -501,7 +541,9 @@ mod tests {
         for threads in [2, 3, 0] {
             let other = run(threads);
             assert!(
-                one.iter().zip(&other).all(|(a, b)| a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits)),
+                one.iter()
+                    .zip(&other)
+                    .all(|(a, b)| a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits)),
                 "{threads} threads differ from 1"
             );
         }
@@ -531,9 +573,21 @@ mod tests {
             let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
             let w = Weights::from_area_weight(o.area_weight);
             let before = energy_of(&sphere, &refs, &tris, w);
-            let stats = optimize(&mut sphere, &reference, &tris, &o, &Threads::new(2).unwrap(), &mut Progress::none()).unwrap();
+            let stats = optimize(
+                &mut sphere,
+                &reference,
+                &tris,
+                &o,
+                &Threads::new(2).unwrap(),
+                &mut Progress::none(),
+            )
+            .unwrap();
             let after = energy_of(&sphere, &refs, &tris, w);
-            assert!(stats.moves > 0 && after < before, "{}: {before} -> {after}", s.name);
+            assert!(
+                stats.moves > 0 && after < before,
+                "{}: {before} -> {after}",
+                s.name
+            );
             for t in &tris {
                 let [a, b, c] = t.map(|v| sphere[v as usize]);
                 assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
@@ -553,7 +607,17 @@ mod tests {
             metrics::measure(&s.positions, &out.sphere, &s.triangles)
         };
         let (conformal, authalic) = (run(0.0), run(0.97));
-        assert!(authalic.log_area_std < 0.5 * conformal.log_area_std, "{} vs {}", authalic.log_area_std, conformal.log_area_std);
-        assert!(conformal.angle_mean < authalic.angle_mean, "{} vs {}", conformal.angle_mean, authalic.angle_mean);
+        assert!(
+            authalic.log_area_std < 0.5 * conformal.log_area_std,
+            "{} vs {}",
+            authalic.log_area_std,
+            conformal.log_area_std
+        );
+        assert!(
+            conformal.angle_mean < authalic.angle_mean,
+            "{} vs {}",
+            conformal.angle_mean,
+            authalic.angle_mean
+        );
     }
 }

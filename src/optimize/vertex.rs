@@ -133,7 +133,10 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
             c += floor - lo;
         }
         let det = a * c - b * b;
-        [-(c * g2[0] - b * g2[1]) / det, -(a * g2[1] - b * g2[0]) / det]
+        [
+            -(c * g2[0] - b * g2[1]) / det,
+            -(a * g2[1] - b * g2[0]) / det,
+        ]
     } else {
         // Gradient step scaled to a tenth of the nearest neighbour's distance.
         let gl = (g2[0] * g2[0] + g2[1] * g2[1]).sqrt();
@@ -160,8 +163,7 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
             && qn != q
         {
             let e = star_energy(qn, star, sphere, w);
-            if e <= e0 + 1e-4 * t * slope && star_positive(qn, star, sphere)
-            {
+            if e <= e0 + 1e-4 * t * slope && star_positive(qn, star, sphere) {
                 return Some(qn);
             }
         }
