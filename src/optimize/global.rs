@@ -38,7 +38,7 @@ const HALVINGS: u32 = 10;
 const CHUNK: usize = 4096;
 
 /// A sum that does not depend on how the work is split among threads.
-fn sum(x: &[f64]) -> f64 {
+pub(super) fn sum(x: &[f64]) -> f64 {
     x.par_chunks(CHUNK)
         .map(|c| c.iter().sum::<f64>())
         .collect::<Vec<f64>>()
@@ -47,7 +47,7 @@ fn sum(x: &[f64]) -> f64 {
 }
 
 /// The dot product of two vector fields, as [`sum`].
-fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
+pub(super) fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
     a.par_chunks(CHUNK)
         .zip(b.par_chunks(CHUNK))
         .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>())
@@ -187,15 +187,6 @@ impl Global {
         }
     }
 
-    /// The energy of the mesh at `pos` (infinite if a face is not positive).
-    fn energy(&mut self, pos: &[DVec3], tris: &[[u32; 3]], refs: &[FaceRef], w: Weights) -> f64 {
-        self.fe
-            .par_iter_mut()
-            .zip(tris.par_iter().zip(refs.par_iter()))
-            .for_each(|(e, (t, r))| *e = face_energy(&t.map(|v| pos[v as usize]), r, w));
-        sum(&self.fe)
-    }
-
     /// One step of every vertex. `sphere` holds a valid embedding (every
     /// face of `tris` positive, exact); on return it holds one again, with
     /// a lower energy when the step was taken. Returns whether it was,
@@ -252,79 +243,139 @@ impl Global {
             self.x.iter_mut().for_each(|x| *x = DVec3::ZERO);
             return (false, e0);
         }
-        // The cubic bound: a bracket [hi / 3, hi] of each face's root
-        // first (cheap), then the root itself only for the faces whose
-        // bracket reaches below the smallest `hi`, the only ones that can
-        // hold the smallest root.
-        let dir = &self.p;
-        let coeffs = |t: &[u32; 3]| {
-            let [pi, pj, pk] = t.map(|v| pos[v as usize]);
-            let [di, dj, dk] = t.map(|v| dir[v as usize]);
-            let c0 = pi.dot(pj.cross(pk));
-            let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
-            let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
-            let c3 = di.dot(dj.cross(dk));
-            (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
-        };
-        self.fe
-            .par_iter_mut()
-            .zip(tris.par_iter())
-            .for_each(|(h, t)| {
-                let (c0, c1, c2, c3) = coeffs(t);
-                *h = root_bracket(c0, c1, c2, c3);
-            });
-        let hi_min = self
-            .fe
-            .par_iter()
-            .copied()
-            .reduce(|| f64::INFINITY, f64::min);
-        let brackets = &self.fe;
-        let t_max = tris
-            .par_iter()
-            .zip(brackets.par_iter())
-            .filter(|(_, h)| **h / 3.0 <= hi_min)
-            .map(|(t, _)| {
-                let (c0, c1, c2, c3) = coeffs(t);
-                safe_root(c0, c1, c2, c3)
-            })
-            .reduce(|| f64::INFINITY, f64::min);
-        let mut t = (0.8 * t_max).min(4.0 * self.t_last);
+        let t_max = max_step(tris, pos, &self.p, &mut self.fe);
+        let t = (0.8 * t_max).min(4.0 * self.t_last);
         if !(t > 0.0 && t.is_finite()) {
             return (false, e0);
         }
-        for _ in 0..=HALVINGS {
-            let mut trial = std::mem::take(&mut self.trial);
-            let ok = trial
-                .par_iter_mut()
-                .zip(pos.par_iter().zip(self.p.par_iter()))
-                .map(|(q, (p, d))| match unit(*p + t * *d) {
-                    Some(u) => {
-                        *q = u;
-                        true
-                    }
-                    None => false,
-                })
-                .reduce(|| true, |a, b| a && b);
-            let accepted = ok && {
-                let e = self.energy(&trial, tris, refs, w);
-                e <= e0 + 1e-4 * t * slope
-                    && tris.par_iter().all(|tr| {
-                        let [a, b, c] = tr.map(|v| trial[v as usize]);
-                        positive(a, b, c)
-                    })
-            };
-            if accepted {
-                sphere.copy_from_slice(&trial);
-                self.trial = trial;
+        let mut trial = std::mem::take(&mut self.trial);
+        let taken = search(
+            tris,
+            sphere,
+            &self.p,
+            t,
+            |e, t| e <= e0 + 1e-4 * t * slope,
+            refs,
+            w,
+            &mut trial,
+            &mut self.fe,
+        );
+        self.trial = trial;
+        match taken {
+            Some(t) => {
                 self.t_last = t;
-                return (true, e0);
+                (true, e0)
             }
-            self.trial = trial;
-            t *= 0.5;
+            None => {
+                self.t_last = t * 0.5f64.powi(HALVINGS as i32 + 1);
+                (false, e0)
+            }
         }
-        self.t_last = t;
-        (false, e0)
     }
+}
+
+/// The energy of the mesh at `pos` (infinite if a face is not positive),
+/// with `fe` as the per-face buffer.
+pub(super) fn mesh_energy(
+    pos: &[DVec3],
+    tris: &[[u32; 3]],
+    refs: &[FaceRef],
+    w: Weights,
+    fe: &mut [f64],
+) -> f64 {
+    fe.par_iter_mut()
+        .zip(tris.par_iter().zip(refs.par_iter()))
+        .for_each(|(e, (t, r))| *e = face_energy(&t.map(|v| pos[v as usize]), r, w));
+    sum(fe)
+}
+
+/// The largest step along `dir` (the positions `normalize(pos + t dir)`)
+/// that keeps every face positive in exact arithmetic, by the cubic bound:
+/// a bracket `[hi / 3, hi]` of each face's root first (cheap), then the
+/// root itself only for the faces whose bracket reaches below the smallest
+/// `hi`, the only ones that can hold the smallest root. `scratch` holds one
+/// value per face.
+pub(super) fn max_step(
+    tris: &[[u32; 3]],
+    pos: &[DVec3],
+    dir: &[DVec3],
+    scratch: &mut [f64],
+) -> f64 {
+    let coeffs = |t: &[u32; 3]| {
+        let [pi, pj, pk] = t.map(|v| pos[v as usize]);
+        let [di, dj, dk] = t.map(|v| dir[v as usize]);
+        let c0 = pi.dot(pj.cross(pk));
+        let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
+        let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
+        let c3 = di.dot(dj.cross(dk));
+        (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
+    };
+    scratch
+        .par_iter_mut()
+        .zip(tris.par_iter())
+        .for_each(|(h, t)| {
+            let (c0, c1, c2, c3) = coeffs(t);
+            *h = root_bracket(c0, c1, c2, c3);
+        });
+    let hi_min = scratch
+        .par_iter()
+        .copied()
+        .reduce(|| f64::INFINITY, f64::min);
+    let brackets = &*scratch;
+    tris.par_iter()
+        .zip(brackets.par_iter())
+        .filter(|(_, h)| **h / 3.0 <= hi_min)
+        .map(|(t, _)| {
+            let (c0, c1, c2, c3) = coeffs(t);
+            safe_root(c0, c1, c2, c3)
+        })
+        .reduce(|| f64::INFINITY, f64::min)
+}
+
+/// Backtracking from step `t` along `dir`: the first of `t`, `t / 2`, ...
+/// (`HALVINGS` halvings) whose positions `normalize(pos + t dir)` have an
+/// energy that `accept(energy, t)` takes and every face positive (exact,
+/// on the rounded unit vectors) is stored in `sphere`, and its step
+/// returned. `trial` holds one position per vertex, `fe` one value per face.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn search(
+    tris: &[[u32; 3]],
+    sphere: &mut [DVec3],
+    dir: &[DVec3],
+    mut t: f64,
+    accept: impl Fn(f64, f64) -> bool,
+    refs: &[FaceRef],
+    w: Weights,
+    trial: &mut [DVec3],
+    fe: &mut [f64],
+) -> Option<f64> {
+    for _ in 0..=HALVINGS {
+        let pos: &[DVec3] = sphere;
+        let ok = trial
+            .par_iter_mut()
+            .zip(pos.par_iter().zip(dir.par_iter()))
+            .map(|(q, (p, d))| match unit(*p + t * *d) {
+                Some(u) => {
+                    *q = u;
+                    true
+                }
+                None => false,
+            })
+            .reduce(|| true, |a, b| a && b);
+        let trial_ro: &[DVec3] = trial;
+        let accepted = ok
+            && accept(mesh_energy(trial_ro, tris, refs, w, fe), t)
+            && tris.par_iter().all(|tr| {
+                let [a, b, c] = tr.map(|v| trial_ro[v as usize]);
+                positive(a, b, c)
+            });
+        if accepted {
+            sphere.copy_from_slice(trial);
+            return Some(t);
+        }
+        t *= 0.5;
+    }
+    None
 }
 
 /// For `c0 > 0` and `c1, c2, c3 <= 0`: the smallest `t` at which one of
@@ -332,7 +383,7 @@ impl Global {
 /// lies in `[hi / 3, hi]` (at `hi / 3` each term is at most `c0 / 3`, and
 /// smaller for the higher powers). 0 when `c0 <= 0`; infinite when every
 /// other coefficient is zero.
-fn root_bracket(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
+pub(super) fn root_bracket(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
     if !(c0 > 0.0) {
         return 0.0;
     }
@@ -353,7 +404,7 @@ fn root_bracket(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
 /// `c1, c2, c3 <= 0` (a decreasing function of `t > 0`), from below:
 /// bisection on the bracket of [`root_bracket`], so the value returned has
 /// the polynomial positive. Infinite when every coefficient but `c0` is zero.
-fn safe_root(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
+pub(super) fn safe_root(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
     let mut hi = root_bracket(c0, c1, c2, c3);
     if !(hi > 0.0 && hi.is_finite()) {
         return hi;
