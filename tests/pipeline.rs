@@ -60,7 +60,7 @@ fn every_hard_shape_maps_bijectively() {
         );
         // Input -> simplified is a true upper bound and the stopping test is
         // exact; simplified -> input is checked on sampled pieces (see
-        // simplify.rs), within the 10% sampling slack of the issue.
+        // src/simplify/), within the 10% sampling slack of the issue.
         let err = Options::default().err;
         assert!(
             r.hausdorff_input_to_simplified <= err,

@@ -13,7 +13,7 @@
 //! as src/pipeline.rs does, and after each round count the faces that are not
 //! visible from the centre and the covering degree of the radial projection.
 //!
-//! Coarsening: until step 2 (src/simplify.rs) lands, a stand-in: greedy
+//! Coarsening: until step 2 (src/simplify/) lands, a stand-in: greedy
 //! shortest-edge half-edge collapses through `ProgressiveMesh` (link
 //! condition), refusing collapses that turn a face normal by more than 90
 //! degrees or leave a face of (nearly) zero area. Kept vertices keep their

@@ -1,0 +1,810 @@
+//! The Garland-Heckbert core: the state built from the input, the queue of
+//! candidate collapses, the link condition and the checks of one collapse,
+//! and its commit.
+//!
+//! Candidates. One per edge. The new position is the optimum of the
+//! summed quadric (3x3 solve) when the matrix is well conditioned
+//! (`det >= COND_MIN * trace^3`) and the optimum lies within one edge
+//! length of the midpoint; otherwise, and as successive fallbacks when the
+//! optimum is refused by the checks below, the two endpoints and the
+//! midpoint in order of quadric error (each fallback is queued again with
+//! its own cost, so the queue order stays exact). With free placement both
+//! directions of the half-edge collapse give the same coarse surface and
+//! the same link condition, so the direction only decides which id
+//! survives: the endpoint nearer the new position (ties: smaller id); at an
+//! endpoint placement it is a plain half-edge collapse. Every collapse is
+//! recorded by [`ProgressiveMesh::collapse`]; the kept vertex's position is
+//! updated.
+//!
+//! Refusals. A popped candidate is refused when it breaks the link
+//! condition or would go below a tetrahedron (the condition of
+//! [`ProgressiveMesh::can_collapse`], evaluated in linear time and checked
+//! against it in debug builds); when a face around the new position turns
+//! its normal by more than `MAX_NORMAL_TURN_DEG` = 60 degrees against the same
+//! face before the collapse (every fold-over does); when a new face would be
+//! a sliver worse than both `MIN_QUALITY` = 0.1 and the worst face it
+//! replaces (`q = 4 sqrt(3) area / sum of squared edges`, 1 for equilateral,
+//! 0.1 is about 20 : 1; a collapse that does not worsen an existing sliver
+//! may pass); when a new face is degenerate (exact collinearity, so the
+//! coarse mesh passes `Mesh::new`); or when one of the two Hausdorff bounds
+//! ([`super::input_bound`], [`super::simplified_bound`]) would exceed `max_distance`. A refused edge is parked and queued
+//! again when its neighbourhood changes (a later collapse keeps one of its
+//! ends or a neighbour of one). Simplification stops when the queue is empty.
+
+use super::*;
+
+impl<'a> State<'a> {
+    pub(super) fn new(
+        input: &'a [DVec3],
+        itris: &'a [[u32; 3]],
+        pm: ProgressiveMesh,
+        max_d: f64,
+    ) -> State<'a> {
+        let n = input.len();
+        let m = itris.len();
+        let mut quad = vec![Quadric::default(); n];
+        let mut count = vec![0u32; n + 1];
+        for t in itris {
+            let [a, b, c] = t.map(|v| input[v as usize]);
+            let cr = (b - a).cross(c - a);
+            let area = 0.5 * cr.length();
+            let nrm = cr.normalize_or_zero();
+            let q = Quadric::plane(nrm, a, area);
+            for &v in t {
+                quad[v as usize] = quad[v as usize].add(&q);
+                // The isotropic regularizer: REGULARIZE * (area / 3) * |x - v|^2.
+                let w = REGULARIZE * area / 3.0;
+                let p = input[v as usize];
+                quad[v as usize] = quad[v as usize].add(&Quadric {
+                    a: [w, 0.0, 0.0, w, 0.0, w],
+                    b: [-w * p.x, -w * p.y, -w * p.z],
+                    c: w * p.length_squared(),
+                });
+                count[v as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut vt = vec![0u32; 3 * m];
+        for (f, t) in itris.iter().enumerate() {
+            for &v in t {
+                vt[fill[v as usize] as usize] = f as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        // Neighbours: the corners following each vertex in its faces (each
+        // neighbour once, as the mesh is a closed oriented manifold).
+        let mut vv = vec![0u32; 3 * m];
+        let mut fill = count.clone();
+        for t in itris {
+            for i in 0..3 {
+                let v = t[i] as usize;
+                vv[fill[v] as usize] = t[(i + 1) % 3];
+                fill[v] += 1;
+            }
+        }
+        let vv_off = count.clone();
+        // Each input triangle starts certified by the Lipschitz bound (its
+        // corners are at distance 0) or, when a corner is not L-good, by
+        // convexity on itself.
+        let rho: Vec<f64> = itris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| input[v as usize]);
+                covering_radius(a, b, c)
+            })
+            .collect();
+        let mut rho_v = vec![0.0f64; n];
+        for (t, tri) in itris.iter().enumerate() {
+            for &v in tri {
+                rho_v[v as usize] = rho_v[v as usize].max(rho[t]);
+            }
+        }
+        // Clusters: sort the used vertices by grid cell, then id.
+        let cell = CLUSTER_CELL * max_d;
+        let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
+        // (The keys are computed once: `floor` inside the comparator was a
+        // tenth of the whole setup.)
+        let mut keyed: Vec<([i64; 3], u32)> = (0..n as u32)
+            .filter(|&v| count[v as usize + 1] > count[v as usize])
+            .map(|v| (key(input[v as usize]), v))
+            .collect();
+        keyed.sort_unstable();
+        let mut cl = vec![NONE; n];
+        let mut cmem_off = vec![0u32];
+        for (i, &(k, v)) in keyed.iter().enumerate() {
+            if i > 0 && k != keyed[i - 1].0 {
+                cmem_off.push(i as u32);
+            }
+            cl[v as usize] = (cmem_off.len() - 1) as u32;
+        }
+        let order: Vec<u32> = keyed.into_iter().map(|(_, v)| v).collect();
+        cmem_off.push(order.len() as u32);
+        let nc = cmem_off.len() - 1;
+        let cmem = order;
+        let mut ccenter = vec![DVec3::ZERO; nc];
+        let mut crad = vec![0.0f64; nc];
+        let mut csig = vec![0.0f64; nc];
+        let mut crep = vec![NONE; nc];
+        let mut voff = vec![0.0f64; n];
+        for c in 0..nc {
+            let mem = &cmem[cmem_off[c] as usize..cmem_off[c + 1] as usize];
+            let centre = if mem.len() == 1 {
+                input[mem[0] as usize]
+            } else {
+                mem.iter().map(|&v| input[v as usize]).sum::<DVec3>() / mem.len() as f64
+            };
+            ccenter[c] = centre;
+            let mut best = f64::INFINITY;
+            for &v in mem {
+                let o = (input[v as usize] - centre).length();
+                voff[v as usize] = o;
+                crad[c] = crad[c].max(o);
+                csig[c] = csig[c].max(o + rho_v[v as usize]);
+                if o < best {
+                    best = o;
+                    crep[c] = v;
+                }
+            }
+        }
+        // Each cluster starts on the first face of its representative, at
+        // the exact distance of its centre.
+        let mut assign = vec![NONE; nc];
+        let mut ebase = vec![0.0f64; nc];
+        let mut lgood = vec![false; nc];
+        let mut next = vec![NONE; nc];
+        let mut head = vec![NONE; m];
+        let mut top = vec![f64::NEG_INFINITY; m];
+        for c in (0..nc).rev() {
+            let r = crep[c] as usize;
+            let f = vt[count[r] as usize];
+            let [a, b, cc] = itris[f as usize].map(|w| input[w as usize]);
+            let d = dist2_point_tri(ccenter[c], a, b, cc).sqrt();
+            assign[c] = f;
+            ebase[c] = d;
+            lgood[c] = d + csig[c] <= max_d;
+            next[c] = head[f as usize];
+            head[f as usize] = c as u32;
+            let t = &mut top[f as usize];
+            *t = t.max(d + if lgood[c] { csig[c] } else { crad[c] });
+        }
+        let mut tassign = vec![NONE; m];
+        let mut thead = vec![NONE; m];
+        for (t, tri) in itris.iter().enumerate() {
+            if tri.iter().any(|&v| !lgood[cl[v as usize] as usize]) {
+                tassign[t] = t as u32;
+                thead[t] = t as u32;
+                top[t] = top[t].max(0.0);
+            }
+        }
+        let changed = (0..n as u32)
+            .map(|v| if pm.is_vertex_alive(v) { 0 } else { u32::MAX })
+            .collect();
+        let mut st = State {
+            inp: Input {
+                input,
+                itris,
+                vt_off: count,
+                vt,
+                vv_off,
+                vv,
+                rho,
+            },
+            pm,
+            pos: input.to_vec(),
+            quad,
+            changed,
+            clock: 0,
+            nstamp: vec![0; n],
+            nclock: 0,
+            heap: Heap::default(),
+            parked: vec![Vec::new(); n],
+            has_parked: vec![false; n],
+            max_d,
+            max_d2: max_d * max_d,
+            stats: SimplifyStats::default(),
+            clusters: Clusters {
+                cl,
+                voff,
+                cmem_off,
+                cmem,
+                ccenter,
+                crad,
+                csig,
+                crep,
+            },
+            filing: Filing {
+                assign,
+                ebase,
+                lgood,
+                next,
+                fd: (0..m)
+                    .map(|f| FaceData {
+                        acc: 0.0,
+                        top: top[f],
+                        fbound: 0.0,
+                        head: head[f],
+                        thead: thead[f],
+                        fstamp: 0,
+                        fslot: 0,
+                    })
+                    .collect(),
+                tassign,
+                tbase: vec![0.0; m],
+                tnext: vec![NONE; m],
+                tstamp: vec![0; m],
+            },
+            scratch: Scratch {
+                vstamp: vec![0; nc],
+                vslot: vec![0; nc],
+                dead: [NONE; 2],
+                ..Scratch::default()
+            },
+        };
+        // Room for the queue at its largest (the stale entries are dropped
+        // past `4 * alive + 1024`, a few pushes later), so that it never
+        // reallocates: doubling it was a tenth of the peak memory.
+        let mut entries = Vec::with_capacity(4 * st.pm.alive_vertices() + HEAP_SLACK);
+        for t in itris {
+            for i in 0..3 {
+                let (a, b) = (t[i], t[(i + 1) % 3]);
+                if a < b {
+                    if let Some(e) = st.entry(a, b, 0) {
+                        entries.push(e);
+                    }
+                }
+            }
+        }
+        st.heap = Heap::from_vec(entries);
+        st
+    }
+
+    /// The first placement alone when it is the quadric optimum (the
+    /// common case, without evaluating the fallbacks).
+    pub(super) fn optimal_placement(&self, a: u32, b: u32) -> Option<(DVec3, f64)> {
+        let q = self.quad[a as usize].add(&self.quad[b as usize]);
+        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+        let x = q.optimum()?;
+        ((x - 0.5 * (pa + pb)).length_squared() <= (pa - pb).length_squared())
+            .then(|| (x, q.eval(x)))
+    }
+
+    pub(super) fn placements(&self, a: u32, b: u32) -> Placements {
+        let q = self.quad[a as usize].add(&self.quad[b as usize]);
+        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+        let mid = 0.5 * (pa + pb);
+        let mut p = Placements {
+            pos: [DVec3::ZERO; 4],
+            cost: [0.0; 4],
+            optimal: false,
+            len: 0,
+        };
+        if let Some(x) = q.optimum() {
+            if (x - mid).length_squared() <= (pa - pb).length_squared() {
+                p.pos[0] = x;
+                p.cost[0] = q.eval(x);
+                p.optimal = true;
+                p.len = 1;
+            }
+        }
+        let mut three = [
+            (q.eval(pa), 0u8, pa),
+            (q.eval(pb), 1, pb),
+            (q.eval(mid), 2, mid),
+        ];
+        three.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        for (c, _, x) in three {
+            // Keep the order monotone even if rounding put the optimum above an endpoint.
+            let c = if p.len > 0 {
+                c.max(p.cost[p.len - 1])
+            } else {
+                c
+            };
+            p.pos[p.len] = x;
+            p.cost[p.len] = c;
+            p.len += 1;
+        }
+        p
+    }
+
+    pub(super) fn entry(&self, a: u32, b: u32, stage: usize) -> Option<Entry> {
+        let (a, b) = (a.min(b), a.max(b));
+        if stage == 0 {
+            if let Some((_, c)) = self.optimal_placement(a, b) {
+                return Some(Entry {
+                    cost: (c as f32).max(0.0),
+                    a,
+                    b,
+                    stamp_stage: self.clock << 2,
+                });
+            }
+        }
+        let p = self.placements(a, b);
+        (stage < p.len).then(|| Entry {
+            cost: (p.cost[stage] as f32).max(0.0),
+            a,
+            b,
+            stamp_stage: (self.clock << 2) | stage as u32,
+        })
+    }
+
+    pub(super) fn push(&mut self, a: u32, b: u32, stage: usize) {
+        if let Some(e) = self.entry(a, b, stage) {
+            self.heap.push(e);
+        }
+    }
+
+    pub(super) fn run(&mut self, progress: &mut Progress) -> Result<()> {
+        let n0 = self.pm.alive_vertices() as f64;
+        while let Some(e) = self.heap.pop() {
+            self.stats.pops += 1;
+            // Drop the stale entries once they outnumber the live edges.
+            if self.heap.len() > 4 * self.pm.alive_vertices() + 1024 {
+                let v = std::mem::take(&mut self.heap).0;
+                let v: Vec<Entry> = v.into_iter().filter(|e| self.valid(e)).collect();
+                self.heap = Heap::from_vec(v);
+            }
+            if self.stats.pops % PROGRESS_EVERY == 0 {
+                let done = 1.0 - self.pm.alive_vertices() as f64 / n0;
+                progress.report(Stage::Simplify, done)?;
+            }
+            // Two stages: the next entry's face lists were asked for at the
+            // previous pop; now their faces' corners; and the lists of the
+            // entry after it (the best child of the root).
+            if let Some(next) = self.heap.0.first() {
+                self.prefetch_vertex(next.a);
+                self.prefetch_vertex(next.b);
+                self.prefetch_ring(next.a);
+                self.prefetch_ring(next.b);
+                let kids = &self.heap.0[1.min(self.heap.0.len())..5.min(self.heap.0.len())];
+                if let Some(second) = kids.iter().max() {
+                    self.prefetch_vertex(second.a);
+                    self.prefetch_vertex(second.b);
+                }
+            }
+            let (a, b) = (e.a, e.b);
+            let stage = e.stage();
+            if !self.valid(&e) {
+                self.stats.stale += 1;
+                continue;
+            }
+            let fast = if stage == 0 {
+                self.optimal_placement(a, b)
+            } else {
+                None
+            };
+            let pl = match fast {
+                // Only the length and the optimal flag are used below.
+                Some((x, c)) => Placements {
+                    pos: [x; 4],
+                    cost: [c; 4],
+                    optimal: true,
+                    len: 4,
+                },
+                None => self.placements(a, b),
+            };
+            let target = pl.pos[stage];
+            let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+            let da = (pa - target).length_squared();
+            let db = (pb - target).length_squared();
+            let (kept, removed) = if da < db || (da == db && a < b) {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let link_ok = self.link_condition(removed, kept);
+            debug_assert_eq!(link_ok, self.pm.can_collapse(removed, kept));
+            if !link_ok {
+                // The link condition only changes with the neighbourhood: park.
+                self.stats.rejected_link += 1;
+                self.park(a, b);
+                continue;
+            }
+            match self.evaluate(removed, kept, target) {
+                Verdict::Ok => {
+                    if pl.optimal && stage == 0 {
+                        self.stats.optimal_placements += 1;
+                    } else {
+                        self.stats.fallback_placements += 1;
+                    }
+                    self.commit(removed, kept, target);
+                }
+                v => {
+                    match v {
+                        Verdict::Fold => self.stats.rejected_fold += 1,
+                        Verdict::Quality => self.stats.rejected_quality += 1,
+                        Verdict::InputTooFar => self.stats.rejected_input_to_simplified += 1,
+                        Verdict::SimplifiedTooFar => self.stats.rejected_simplified_to_input += 1,
+                        Verdict::Ok => {}
+                    }
+                    if stage + 1 < pl.len {
+                        self.push(a, b, stage + 1);
+                    } else {
+                        self.park(a, b);
+                    }
+                }
+            }
+        }
+        progress.report(Stage::Simplify, 1.0)?;
+        Ok(())
+    }
+
+    /// Asks the cache for what the next collapse (usually the next entry
+    /// of the queue) reads first about vertex `v`: on large meshes the loop
+    /// waits mostly on the first touch of a neighbourhood. Only a hint: no
+    /// effect on the results.
+    #[inline]
+    pub(super) fn prefetch_vertex(&self, v: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let v = v as usize;
+            let faces = self.pm.faces_of(v as u32);
+            // SAFETY: prefetching is a hint; the addresses are of live
+            // allocations (in bounds), and nothing is dereferenced.
+            unsafe {
+                _mm_prefetch(self.changed.as_ptr().add(v) as *const i8, _MM_HINT_T0);
+                _mm_prefetch(self.pos.as_ptr().add(v) as *const i8, _MM_HINT_T0);
+                let q = self.quad.as_ptr().add(v) as *const i8;
+                _mm_prefetch(q, _MM_HINT_T0);
+                _mm_prefetch(q.add(64), _MM_HINT_T0);
+                _mm_prefetch(faces.as_ptr() as *const i8, _MM_HINT_T0);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = v;
+    }
+
+    /// As [`prefetch_vertex`](Self::prefetch_vertex), for the positions
+    /// of the corners of the faces around `v` (reads its face list).
+    #[inline]
+    pub(super) fn prefetch_ring(&self, v: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            for &f in self.pm.faces_of(v) {
+                for w in self.pm.tri(f) {
+                    // SAFETY: as in `prefetch_vertex`.
+                    unsafe {
+                        _mm_prefetch(self.pos.as_ptr().add(w as usize) as *const i8, _MM_HINT_T0);
+                    }
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = v;
+    }
+
+    /// As [`prefetch_vertex`](Self::prefetch_vertex), for the quadric of
+    /// `v` alone (the pushes of a commit read those of every neighbour).
+    #[inline]
+    pub(super) fn prefetch_quadric(&self, v: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            // SAFETY: as in `prefetch_vertex`.
+            unsafe {
+                let q = self.quad.as_ptr().add(v as usize) as *const i8;
+                _mm_prefetch(q, _MM_HINT_T0);
+                _mm_prefetch(q.add(64), _MM_HINT_T0);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = v;
+    }
+
+    /// [`ProgressiveMesh::can_collapse`] in linear time (the same answer,
+    /// checked in debug builds): more than 4 vertices, the edge exists with
+    /// two distinct opposite corners, and the ends have no other common
+    /// neighbour. Marks the neighbours of `kept` with the evaluation stamp
+    /// array of the faces' scratch (`nstamp`).
+    pub(super) fn link_condition(&mut self, removed: u32, kept: u32) -> bool {
+        if self.pm.alive_vertices() <= 4 {
+            return false;
+        }
+        let Some([f_ab, f_ba]) = self.pm.edge_faces(kept, removed) else {
+            return false;
+        };
+        let third = |t: [u32; 3]| {
+            t.into_iter()
+                .find(|&w| w != kept && w != removed)
+                .unwrap_or(NONE)
+        };
+        let (left, right) = (third(self.pm.tri(f_ab)), third(self.pm.tri(f_ba)));
+        if left == right {
+            return false;
+        }
+        self.nclock = self.nclock.wrapping_add(1);
+        if self.nclock == 0 {
+            self.nstamp.fill(0);
+            self.nclock = 1;
+        }
+        let mark = self.nclock;
+        for &f in self.pm.faces_of(kept) {
+            for w in self.pm.tri(f) {
+                self.nstamp[w as usize] = mark;
+            }
+        }
+        for &f in self.pm.faces_of(removed) {
+            for w in self.pm.tri(f) {
+                if w != kept
+                    && w != removed
+                    && w != left
+                    && w != right
+                    && self.nstamp[w as usize] == mark
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Whether neither end of the entry's edge changed since it was queued.
+    #[inline]
+    /// (A dead vertex has `changed = u32::MAX`, so one array answers both.)
+    pub(super) fn valid(&self, e: &Entry) -> bool {
+        debug_assert!(
+            self.pm.is_vertex_alive(e.a) && self.pm.is_vertex_alive(e.b)
+                || self.changed[e.a as usize] == u32::MAX
+                || self.changed[e.b as usize] == u32::MAX
+        );
+        self.changed[e.a as usize] <= e.stamp() && self.changed[e.b as usize] <= e.stamp()
+    }
+
+    pub(super) fn park(&mut self, a: u32, b: u32) {
+        self.parked[a as usize].push(b);
+        self.parked[b as usize].push(a);
+        self.has_parked[a as usize] = true;
+        self.has_parked[b as usize] = true;
+    }
+
+    /// Corners of face `f` after collapsing `removed` into `kept`, rotated
+    /// so that `kept` comes first.
+    pub(super) fn rotated(&self, f: u32, removed: u32, kept: u32) -> [u32; 3] {
+        let mut t = self.pm.tri(f);
+        for w in &mut t {
+            if *w == removed {
+                *w = kept;
+            }
+        }
+        if t[1] == kept {
+            [t[1], t[2], t[0]]
+        } else if t[2] == kept {
+            [t[2], t[0], t[1]]
+        } else {
+            t
+        }
+    }
+
+    pub(super) fn current_geom(&self, f: u32) -> Geom {
+        let [a, b, c] = self.pm.tri(f).map(|v| self.pos[v as usize]);
+        Geom::new(a, b, c)
+    }
+
+    /// Geometry of face `f` as it would be after the evaluated collapse.
+    pub(super) fn geom_after(&self, f: u32) -> Geom {
+        if self.filing.fd[f as usize].fstamp == self.scratch.stamp {
+            let s = self.filing.fd[f as usize].fslot;
+            if s & OUTER_BIT != 0 {
+                return self.scratch.ogeom[(s & !OUTER_BIT) as usize];
+            }
+            if s != DEAD_SLOT {
+                return self.scratch.rgeom[s as usize];
+            }
+        }
+        self.current_geom(f)
+    }
+
+    pub(super) fn evaluate(&mut self, removed: u32, kept: u32, target: DVec3) -> Verdict {
+        self.scratch.stamp = self.scratch.stamp.wrapping_add(1);
+        if self.scratch.stamp == 0 {
+            self.filing.fd.iter_mut().for_each(|d| d.fstamp = 0);
+            self.scratch.vstamp.fill(0);
+            self.filing.tstamp.fill(0);
+            self.scratch.stamp = 1;
+        }
+        let stamp = self.scratch.stamp;
+        let dead = self
+            .pm
+            .edge_faces(kept, removed)
+            .expect("can_collapse checked the edge");
+        self.scratch.dead = dead;
+        self.scratch.rfaces.clear();
+        self.scratch.rtri.clear();
+        self.scratch.rgeom.clear();
+        self.scratch.racc.clear();
+        self.scratch.refresh.clear();
+        self.scratch.outer.clear();
+        self.scratch.ogeom.clear();
+        self.scratch.outer_ready = false;
+        for &d in &dead {
+            self.filing.fd[d as usize].fstamp = stamp;
+            self.filing.fd[d as usize].fslot = DEAD_SLOT;
+        }
+        let cos_max = MAX_NORMAL_TURN_DEG.to_radians().cos();
+        let mut old_quality = f64::INFINITY;
+        let mut new_quality = f64::INFINITY;
+        for v in [kept, removed] {
+            for i in 0..self.pm.faces_of(v).len() {
+                let f = self.pm.faces_of(v)[i];
+                if f == dead[0] || f == dead[1] {
+                    continue;
+                }
+                let old = self.pm.tri(f).map(|w| self.pos[w as usize]);
+                let t = self.rotated(f, removed, kept);
+                let new = [target, self.pos[t[1] as usize], self.pos[t[2] as usize]];
+                let n_old = (old[1] - old[0]).cross(old[2] - old[0]);
+                let n_new = (new[1] - new[0]).cross(new[2] - new[0]);
+                let (lo, ln) = (n_old.length(), n_new.length());
+                if !(n_old.dot(n_new) > cos_max * lo * ln) {
+                    return Verdict::Fold;
+                }
+                old_quality = old_quality.min(quality(old, lo));
+                new_quality = new_quality.min(quality(new, ln));
+                self.filing.fd[f as usize].fstamp = stamp;
+                self.filing.fd[f as usize].fslot = self.scratch.rfaces.len() as u32;
+                self.scratch.rfaces.push(f);
+                self.scratch.rtri.push(t);
+                self.scratch.rgeom.push(Geom::new(new[0], new[1], new[2]));
+                // One corner moves, from `old_corner` to `target`: every
+                // point of the face moves by at most that much, and so does
+                // the distance of every input element filed under it.
+                let old_corner = self.pos[v as usize];
+                let racc = self.filing.fd[f as usize].acc + (target - old_corner).length();
+                let top = self.filing.fd[f as usize].top;
+                let refresh = top + racc > self.max_d;
+                self.scratch.racc.push(if refresh { 0.0 } else { racc });
+                self.scratch.refresh.push(refresh);
+            }
+        }
+        if new_quality < MIN_QUALITY && new_quality < old_quality {
+            return Verdict::Quality;
+        }
+        if new_quality < 1e-3
+            && self
+                .scratch
+                .rgeom
+                .iter()
+                .any(|g| predicates::collinear(g.a, g.b, g.c))
+        {
+            return Verdict::Quality;
+        }
+        if !self.reassign() || !self.reassign_triangles() {
+            return Verdict::InputTooFar;
+        }
+        if !self.check_samples(kept, removed) {
+            return Verdict::SimplifiedTooFar;
+        }
+        Verdict::Ok
+    }
+
+    pub(super) fn commit(&mut self, removed: u32, kept: u32, target: DVec3) {
+        self.pm.collapse(removed, kept);
+        self.stats.collapses += 1;
+        self.pos[kept as usize] = target;
+        self.quad[kept as usize] = self.quad[kept as usize].add(&self.quad[removed as usize]);
+        self.clock += 1;
+        self.changed[kept as usize] = self.clock;
+        self.changed[removed as usize] = u32::MAX;
+        for k in 0..self.scratch.rfaces.len() + 2 {
+            let (f, refresh) = if k < 2 {
+                (self.scratch.dead[k], true)
+            } else {
+                (self.scratch.rfaces[k - 2], self.scratch.refresh[k - 2])
+            };
+            if refresh {
+                let f = f as usize;
+                self.filing.fd[f].head = NONE;
+                self.filing.fd[f].thead = NONE;
+                self.filing.fd[f].acc = 0.0;
+                self.filing.fd[f].top = f64::NEG_INFINITY;
+            } else {
+                self.filing.fd[f as usize].acc = self.scratch.racc[k - 2];
+            }
+        }
+        for i in 0..self.scratch.aff.len() {
+            let p = self.scratch.aff[i] as usize;
+            let f = self.scratch.tface[i] as usize;
+            let e = self.scratch.tdist[i] - self.filing.fd[f].acc;
+            self.filing.assign[p] = f as u32;
+            self.filing.ebase[p] = e;
+            self.filing.lgood[p] = self.scratch.tgood[i];
+            let extra = if self.scratch.tgood[i] {
+                self.clusters.csig[p]
+            } else {
+                self.clusters.crad[p]
+            };
+            self.filing.fd[f].top = self.filing.fd[f].top.max(e + extra);
+            self.filing.next[p] = self.filing.fd[f].head;
+            self.filing.fd[f].head = p as u32;
+        }
+        for s in 0..self.scratch.rfaces.len() {
+            self.filing.fd[self.scratch.rfaces[s] as usize].fbound = self.scratch.rbound[s];
+        }
+        for i in 0..self.scratch.taff.len() {
+            let t = self.scratch.taff[i] as usize;
+            let f = self.scratch.ttface[i];
+            self.filing.tassign[t] = f;
+            if f != NONE {
+                let f = f as usize;
+                let e = self.scratch.ttval[i] - self.filing.fd[f].acc;
+                self.filing.tbase[t] = e;
+                self.filing.fd[f].top = self.filing.fd[f].top.max(e);
+                self.filing.tnext[t] = self.filing.fd[f].thead;
+                self.filing.fd[f].thead = t as u32;
+            }
+        }
+        // Neighbours of the kept vertex, sorted (deterministic push order).
+        self.scratch.nbr.clear();
+        for &f in self.pm.faces_of(kept) {
+            for w in self.pm.tri(f) {
+                if w != kept {
+                    self.scratch.nbr.push(w);
+                }
+            }
+        }
+        self.scratch.nbr.sort_unstable();
+        self.scratch.nbr.dedup();
+        let nbr = std::mem::take(&mut self.scratch.nbr);
+        for &w in &nbr {
+            self.prefetch_quadric(w);
+        }
+        for &w in &nbr {
+            self.push(kept, w, 0);
+        }
+        // Parked edges of the changed neighbourhood get another chance.
+        // (The kept vertex's own edges were all just queued.)
+        self.unpark(removed, false, NONE);
+        self.unpark(kept, false, NONE);
+        for &w in &nbr {
+            self.unpark(w, true, kept);
+        }
+        self.scratch.nbr = nbr;
+    }
+
+    /// Empties the parked list of `x` (and the partners' entries). With
+    /// `requeue`, queues those edges again, except the one to `skip`.
+    pub(super) fn unpark(&mut self, x: u32, requeue: bool, skip: u32) {
+        // Most vertices have nothing parked: a byte per vertex says so
+        // without touching the list headers (24 bytes each).
+        if !self.has_parked[x as usize] {
+            return;
+        }
+        self.has_parked[x as usize] = false;
+        let list = std::mem::take(&mut self.parked[x as usize]);
+        for &y in &list {
+            let l = &mut self.parked[y as usize];
+            if let Some(i) = l.iter().position(|&z| z == x) {
+                l.swap_remove(i);
+            }
+            self.has_parked[y as usize] = !l.is_empty();
+            if requeue && y != skip && self.pm.is_vertex_alive(y) {
+                self.stats.retries += 1;
+                self.push(x, y, 0);
+            }
+        }
+    }
+
+    // ------------------------------------------------------------ final measures
+
+    /// Frees what only the collapse loop needs (the queue, the quadrics, the
+    /// parked lists, the input adjacency of the walks), before the final
+    /// measurement allocates its BVH: it lowers the peak memory.
+    pub(super) fn release_loop_buffers(&mut self) {
+        self.heap = Heap::default();
+        self.quad = Vec::new();
+        self.parked = Vec::new();
+        self.has_parked = Vec::new();
+        self.changed = Vec::new();
+        self.nstamp = Vec::new();
+        self.inp.vv = Vec::new();
+        self.inp.vv_off = Vec::new();
+        self.inp.vt = Vec::new();
+        self.inp.vt_off = Vec::new();
+        self.scratch.bucket = Vec::new();
+        self.scratch.stack = Vec::new();
+    }
+}
