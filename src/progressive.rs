@@ -175,6 +175,21 @@ impl ProgressiveMesh {
         (ab != NONE && ba != NONE).then_some([ab, ba])
     }
 
+    /// The first legal collapse `(removed, kept)`: the alive vertices in
+    /// index order, each one's ring in order ([`can_collapse`](Self::can_collapse)).
+    /// `None` when no edge can be collapsed (a tetrahedron, or every edge
+    /// refused by the link condition).
+    pub fn any_collapse(&self) -> Option<(u32, u32)> {
+        (0..self.vertex_count() as u32)
+            .filter(|&v| self.is_vertex_alive(v))
+            .find_map(|v| {
+                self.ring(v)
+                    .into_iter()
+                    .find(|&u| self.can_collapse(v, u))
+                    .map(|u| (v, u))
+            })
+    }
+
     /// Whether collapsing `removed -> kept` keeps the mesh a simplicial
     /// sphere: the edge exists, the common neighbours of its ends are exactly
     /// the two opposite corners (the link condition of Dey et al.), and the
@@ -339,22 +354,14 @@ mod tests {
         let mut pm = ProgressiveMesh::new(n, &tris);
         let original = pm.tris.clone();
         // Greedy: collapse any valid edge until a tetrahedron remains.
-        'outer: while pm.alive_vertices() > 4 {
-            for v in 0..n as u32 {
-                if !pm.is_vertex_alive(v) {
-                    continue;
-                }
-                for u in pm.ring(v) {
-                    if pm.can_collapse(v, u) {
-                        pm.collapse(v, u);
-                        continue 'outer;
-                    }
-                }
-            }
-            panic!(
-                "no collapsible edge left at {} vertices",
-                pm.alive_vertices()
-            );
+        while pm.alive_vertices() > 4 {
+            let Some((v, u)) = pm.any_collapse() else {
+                panic!(
+                    "no collapsible edge left at {} vertices",
+                    pm.alive_vertices()
+                );
+            };
+            pm.collapse(v, u);
         }
         assert_eq!(pm.alive_faces(), 4);
         let sub = pm.extract();

@@ -871,14 +871,7 @@ pub fn shortest_edge_collapses(pm: &mut ProgressiveMesh, pos: &[DVec3], target: 
                 }
             }
             // An edge refused earlier may have become collapsible: scan.
-            None => match (0..pm.vertex_count() as u32)
-                .filter(|&v| pm.is_vertex_alive(v))
-                .find_map(|v| {
-                    pm.ring(v)
-                        .into_iter()
-                        .find(|&u| pm.can_collapse(v, u))
-                        .map(|u| (v, u))
-                }) {
+            None => match pm.any_collapse() {
                 Some(e) => e,
                 None => return,
             },
@@ -1253,20 +1246,9 @@ mod tests {
     /// Greedy collapses in index order (any legal edge) down to a tetrahedron:
     /// a harsh hierarchy with high valences.
     fn to_tetrahedron(pm: &mut ProgressiveMesh) {
-        let n = pm.vertex_count() as u32;
-        'outer: while pm.alive_vertices() > 4 {
-            for v in 0..n {
-                if !pm.is_vertex_alive(v) {
-                    continue;
-                }
-                for u in pm.ring(v) {
-                    if pm.can_collapse(v, u) {
-                        pm.collapse(v, u);
-                        continue 'outer;
-                    }
-                }
-            }
-            panic!("no collapsible edge");
+        while pm.alive_vertices() > 4 {
+            let (v, u) = pm.any_collapse().expect("a collapsible edge");
+            pm.collapse(v, u);
         }
     }
 

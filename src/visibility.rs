@@ -231,7 +231,8 @@ pub fn fallback(pm: &mut ProgressiveMesh, positions: &mut [DVec3]) -> usize {
         }
         let (removed, kept) = match best {
             Some((_, _, r, k)) => (r, k),
-            None => any_collapse(pm)
+            None => pm
+                .any_collapse()
                 .expect("a simplicial sphere with more than 4 vertices has a collapsible edge"),
         };
         let c = pm.collapse(removed, kept);
@@ -278,17 +279,6 @@ fn collapse_score(pm: &ProgressiveMesh, positions: &[DVec3], removed: u32, kept:
         }
     }
     after - before
-}
-
-fn any_collapse(pm: &ProgressiveMesh) -> Option<(u32, u32)> {
-    (0..pm.vertex_count() as u32)
-        .filter(|&v| pm.is_vertex_alive(v))
-        .find_map(|v| {
-            pm.ring(v)
-                .into_iter()
-                .find(|&u| pm.can_collapse(v, u))
-                .map(|u| (v, u))
-        })
 }
 
 fn regular_tetrahedron(

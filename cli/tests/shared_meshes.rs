@@ -57,6 +57,18 @@ fn invalid_meshes_are_refused_with_their_status() {
         ("suzanne-open-nonmanifold.obj", Status::NonManifoldEdge),
         ("teapot-open-4-parts.obj", Status::OpenBoundary),
     ];
+    // Every invalid mesh needs an expected status here.
+    let mut present: Vec<String> = std::fs::read_dir(dir.join("invalid"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    present.sort();
+    let mut listed: Vec<String> = table.iter().map(|(n, _)| n.to_string()).collect();
+    listed.sort();
+    assert_eq!(
+        present, listed,
+        "every invalid mesh needs an expected status here"
+    );
     for (file, status) in table {
         let m = read_mesh(&dir.join("invalid").join(file), &ReadOptions::default())
             .unwrap_or_else(|e| panic!("{e}"));
@@ -81,7 +93,27 @@ fn suzanne_is_refused_for_the_triangles_its_folded_quads_give() {
     let (t269, t270) = (m.triangles[269], m.triangles[270]);
     assert_eq!((t269, t270), ([70, 138, 137], [70, 137, 138]));
     let e = Mesh::new(m.positions, m.triangles, &ValidateOptions::default()).unwrap_err();
-    assert!(e.message.contains("faces 269 and 270"), "{e}");
+    assert!(
+        e.message.ends_with(
+            "faces 269 and 270 use the same three vertices in opposite orders (the surface folds back on itself)"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_rocker_arm_has_genus_1() {
+    let Some(dir) = common::shared_meshes() else {
+        return;
+    };
+    let m = read_mesh(
+        &dir.join("invalid/rocker-arm-genus1.obj"),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let e = Mesh::new(m.positions, m.triangles, &ValidateOptions::default()).unwrap_err();
+    assert!(e.message.starts_with("genus is 1 ("), "{e}");
+    assert!(e.message.contains(" = 0), only genus 0"), "{e}");
 }
 
 #[test]
@@ -95,5 +127,9 @@ fn the_bunny_has_223_boundary_edges() {
     )
     .unwrap();
     let e = Mesh::new(m.positions, m.triangles, &ValidateOptions::default()).unwrap_err();
-    assert!(e.message.contains("223 boundary edges"), "{e}");
+    assert!(
+        e.message
+            .starts_with("the surface is open: 223 boundary edges"),
+        "{e}"
+    );
 }

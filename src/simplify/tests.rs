@@ -77,23 +77,6 @@ fn brute_one_sided(
     worst
 }
 
-/// 1-to-4 midpoint subdivision: a dense input (flat inside each face).
-fn subdivide(p: &mut Vec<DVec3>, f: &[[u32; 3]]) -> Vec<[u32; 3]> {
-    let mut mid = std::collections::BTreeMap::new();
-    let mut out = Vec::new();
-    let mut m = |a: u32, b: u32, p: &mut Vec<DVec3>| -> u32 {
-        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-            p.push(0.5 * (p[a as usize] + p[b as usize]));
-            (p.len() - 1) as u32
-        })
-    };
-    for &[a, b, c] in f {
-        let (ab, bc, ca) = (m(a, b, p), m(b, c, p), m(c, a, p));
-        out.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-    }
-    out
-}
-
 fn coarse(s: &Simplified) -> (Vec<DVec3>, Vec<[u32; 3]>) {
     let sub = s.pm.extract();
     let p = sub
@@ -176,9 +159,9 @@ fn reported_bounds_hold_against_brute_force() {
         {
             let b = shapes::noisy_blob(1);
             let mut p = b.positions;
-            let t = subdivide(&mut p, &b.triangles);
-            let t = subdivide(&mut p, &t);
-            let t = subdivide(&mut p, &t);
+            let t = shapes::subdivide(&mut p, &b.triangles);
+            let t = shapes::subdivide(&mut p, &t);
+            let t = shapes::subdivide(&mut p, &t);
             ("dense-blob", p, t, 0.3)
         },
     ] {
