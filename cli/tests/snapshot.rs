@@ -1,5 +1,6 @@
 //! Outputs, bit for bit: a hash of every map of the generated hard shapes
-//! and of the shared meshes (default options), compared with the hashes
+//! (default options and Alexa's baseline) and of the shared meshes (default
+//! options), compared with the hashes
 //! committed in `tests/data/snapshots.txt`.
 //!
 //! A change of structure (moving code, splitting a file, renaming) must
@@ -20,7 +21,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use glam::DVec3;
-use spherize::{Options, Progress, shapes, spherize};
+use spherize::{Method, Options, Progress, shapes, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
 
 fn fnv(sphere: &[DVec3]) -> u64 {
@@ -40,14 +41,15 @@ fn fnv(sphere: &[DVec3]) -> u64 {
     h
 }
 
-fn map_hash(name: &str, positions: &[DVec3], triangles: &[[u32; 3]]) -> String {
-    match spherize(
-        positions,
-        triangles,
-        &Options::default(),
-        &mut Progress::none(),
-    ) {
+fn map_hash(name: &str, positions: &[DVec3], triangles: &[[u32; 3]], opts: &Options) -> String {
+    match spherize(positions, triangles, opts, &mut Progress::none()) {
         Ok(out) => format!("{:016x}", fnv(&out.sphere)),
+        // A refusal is an output too (Alexa's baseline fails on the hard
+        // shapes): its status and a hash of its message.
+        Err(e) if opts.method != Method::Curvature => {
+            let bytes: Vec<DVec3> = e.message.bytes().map(|b| DVec3::splat(b as f64)).collect();
+            format!("{}:{:016x}", e.status.name(), fnv(&bytes))
+        }
         Err(e) => panic!("{name}: {e}"),
     }
 }
@@ -70,10 +72,18 @@ fn read_snapshots() -> BTreeMap<String, String> {
 #[test]
 fn every_output_is_bit_identical_to_its_snapshot() {
     let mut now = BTreeMap::new();
+    let alexa = Options {
+        method: Method::Alexa,
+        ..Options::default()
+    };
     for s in shapes::hard_shapes() {
+        let (p, t) = (&s.positions, &s.triangles);
+        let default = map_hash(s.name, p, t, &Options::default());
+        now.insert(format!("shape/{}", s.name), default);
+        // The baseline too (it has its own adjacency and sweeps).
         now.insert(
-            format!("shape/{}", s.name),
-            map_hash(s.name, &s.positions, &s.triangles),
+            format!("shape-alexa/{}", s.name),
+            map_hash(s.name, p, t, &alexa),
         );
     }
     let shared = common::shared_meshes();
@@ -88,7 +98,7 @@ fn every_output_is_bit_identical_to_its_snapshot() {
             let m = read_mesh(&f, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
             now.insert(
                 format!("shared/{name}"),
-                map_hash(&name, &m.positions, &m.triangles),
+                map_hash(&name, &m.positions, &m.triangles, &Options::default()),
             );
         }
     }
