@@ -70,6 +70,7 @@
 
 use glam::DVec3;
 
+use crate::adjacency::VertexFaces;
 use crate::mesh::NONE;
 use crate::options::Curvature;
 use crate::predicates::orient_origin;
@@ -334,24 +335,9 @@ fn tri_area(a: DVec3, b: DVec3, c: DVec3) -> f64 {
 /// is on a closed manifold); otherwise in face order, which still gives the
 /// right angle and area sums.
 fn rings(n: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 2]>) {
-    let mut start = vec![0u32; n + 1];
-    for t in tris {
-        for &v in t {
-            start[v as usize + 1] += 1;
-        }
-    }
-    for v in 0..n {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut link = vec![[0u32; 2]; start[n] as usize];
-    for t in tris {
-        for i in 0..3 {
-            let v = t[i] as usize;
-            link[fill[v] as usize] = [t[(i + 1) % 3], t[(i + 2) % 3]];
-            fill[v] += 1;
-        }
-    }
+    let faces = VertexFaces::new(n, tris);
+    let mut link = faces.links(tris);
+    let start = faces.offsets().to_vec();
     // Order each ring by following a -> b (selection: valences are small).
     for v in 0..n {
         let r = &mut link[start[v] as usize..start[v + 1] as usize];

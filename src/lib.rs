@@ -15,6 +15,7 @@ pub mod progressive;
 pub mod report;
 pub mod shapes;
 
+pub mod adjacency;
 pub mod baselines;
 pub mod certify;
 pub mod flatten;

@@ -42,6 +42,7 @@
 
 use glam::DVec3;
 
+use crate::adjacency::{Neighbours, VertexFaces};
 use crate::error::{Result, Status, err};
 use crate::options::Options;
 use crate::predicates::orient_origin;
@@ -244,26 +245,11 @@ fn check(sphere: &[DVec3], tris: &[[u32; 3]]) -> (usize, usize, i64) {
     (flipped, degenerate, covering_degree(sphere, tris).0)
 }
 
-/// Compressed neighbour lists (sorted, without repeats) from the triangles.
+/// Compressed neighbour lists (sorted, without repeats) from the triangles:
+/// the rows' offsets and the neighbours.
 fn adjacency(n: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
-    let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(tris.len() * 6);
-    for t in tris {
-        for i in 0..3 {
-            let (a, b) = (t[i], t[(i + 1) % 3]);
-            pairs.push((a, b));
-            pairs.push((b, a));
-        }
-    }
-    pairs.sort_unstable();
-    pairs.dedup();
-    let mut offsets = vec![0u32; n + 1];
-    for &(a, _) in &pairs {
-        offsets[a as usize + 1] += 1;
-    }
-    for v in 0..n {
-        offsets[v + 1] += offsets[v];
-    }
-    (offsets, pairs.into_iter().map(|(_, b)| b).collect())
+    let nb = Neighbours::new(&VertexFaces::new(n, tris), tris);
+    (nb.offsets().to_vec(), nb.flat().to_vec())
 }
 
 /// Up to `count` vertices, one per signed axis in the order +x, -x, +y, -y,

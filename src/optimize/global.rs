@@ -23,6 +23,7 @@ use glam::DVec3;
 use super::energy::{FaceRef, Weights, face_energy, face_gradient};
 use super::guard::{positive, unit};
 use super::{FixedMesh, Topology, corner_of};
+use crate::adjacency::Neighbours;
 use rayon::prelude::*;
 
 /// The regularization of the preconditioner (relative to the unit weights of the graph Laplacian).
@@ -58,9 +59,8 @@ pub(super) fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
 
 /// Buffers and the state that carries from one step to the next.
 pub struct Global {
-    /// Graph Laplacian: the neighbours of each vertex (compressed rows).
-    offsets: Vec<u32>,
-    nbrs: Vec<u32>,
+    /// Graph Laplacian: the neighbours of each vertex.
+    nb: Neighbours,
     /// Per face: its energy and the gradient at its corners.
     fe: Vec<f64>,
     fg: Vec<[DVec3; 3]>,
@@ -77,36 +77,13 @@ pub struct Global {
 
 impl Global {
     /// The buffers for `mesh`, and its graph Laplacian (the neighbours of
-    /// each vertex from its faces; each neighbour of a closed fan appears
-    /// twice: sorted and deduplicated).
+    /// each vertex, [`Neighbours`]).
     pub fn new(mesh: &FixedMesh) -> Global {
         let (n, tris) = (mesh.vertex_count(), mesh.tris());
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0u32);
-        let mut nbrs: Vec<u32> = Vec::with_capacity(3 * tris.len());
-        for v in 0..n as u32 {
-            let start = nbrs.len();
-            for &f in mesh.faces_of(v) {
-                let t = mesh.tri(f);
-                let i = corner_of(t, v);
-                nbrs.push(t[(i + 1) % 3]);
-                nbrs.push(t[(i + 2) % 3]);
-            }
-            nbrs[start..].sort_unstable();
-            let mut w = start;
-            for r in start..nbrs.len() {
-                if r == start || nbrs[r] != nbrs[w - 1] {
-                    nbrs[w] = nbrs[r];
-                    w += 1;
-                }
-            }
-            nbrs.truncate(w);
-            offsets.push(nbrs.len() as u32);
-        }
+        let nb = Neighbours::new(mesh.vertex_faces(), tris);
         let z = vec![DVec3::ZERO; n];
         Global {
-            offsets,
-            nbrs,
+            nb,
             fe: vec![0.0; tris.len()],
             fg: vec![[DVec3::ZERO; 3]; tris.len()],
             x: z.clone(),
@@ -136,8 +113,7 @@ impl Global {
     /// gradients, from the previous solution.
     fn solve(&mut self) {
         let Global {
-            offsets,
-            nbrs,
+            nb,
             x,
             g,
             r,
@@ -146,6 +122,7 @@ impl Global {
             ap,
             ..
         } = self;
+        let (offsets, nbrs) = (nb.offsets(), nb.flat());
         let diag = |v: usize| (offsets[v + 1] - offsets[v]) as f64 + EPS;
         Self::apply(offsets, nbrs, x, ap);
         let bnorm = dot(g, g).sqrt();

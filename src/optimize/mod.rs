@@ -36,6 +36,7 @@ pub mod vertex;
 use glam::DVec3;
 use rayon::prelude::*;
 
+use crate::adjacency::VertexFaces;
 use crate::error::Result;
 use crate::progress::{Progress, Stage};
 use crate::progressive::ProgressiveMesh;
@@ -98,31 +99,14 @@ impl Topology for ProgressiveMesh {
 /// A fixed mesh: its triangles and, per vertex, the faces around it (compressed rows).
 pub struct FixedMesh<'a> {
     tris: &'a [[u32; 3]],
-    offsets: Vec<u32>,
-    faces: Vec<u32>,
+    faces: VertexFaces,
 }
 
 impl<'a> FixedMesh<'a> {
     pub fn new(n: usize, tris: &'a [[u32; 3]]) -> Self {
-        let mut offsets = vec![0u32; n + 1];
-        for &v in tris.iter().flatten() {
-            offsets[v as usize + 1] += 1;
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut faces = vec![0u32; 3 * tris.len()];
-        for (f, t) in tris.iter().enumerate() {
-            for &v in t {
-                faces[fill[v as usize] as usize] = f as u32;
-                fill[v as usize] += 1;
-            }
-        }
         FixedMesh {
             tris,
-            offsets,
-            faces,
+            faces: VertexFaces::new(n, tris),
         }
     }
 }
@@ -132,7 +116,11 @@ impl<'a> FixedMesh<'a> {
         self.tris
     }
     pub fn vertex_count(&self) -> usize {
-        self.offsets.len() - 1
+        self.faces.vertex_count()
+    }
+    /// The faces around each vertex.
+    pub fn vertex_faces(&self) -> &VertexFaces {
+        &self.faces
     }
 }
 
@@ -145,7 +133,7 @@ pub fn corner_of(t: [u32; 3], v: u32) -> usize {
 impl Topology for FixedMesh<'_> {
     #[inline]
     fn faces_of(&self, v: u32) -> &[u32] {
-        &self.faces[self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize]
+        self.faces.of(v)
     }
     #[inline]
     fn tri(&self, f: u32) -> [u32; 3] {

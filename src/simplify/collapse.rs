@@ -43,7 +43,6 @@ impl<'a> State<'a> {
         let n = input.len();
         let m = itris.len();
         let mut quad = vec![Quadric::default(); n];
-        let mut count = vec![0u32; n + 1];
         for t in itris {
             let [a, b, c] = t.map(|v| input[v as usize]);
             let cr = (b - a).cross(c - a);
@@ -60,32 +59,12 @@ impl<'a> State<'a> {
                     b: [-w * p.x, -w * p.y, -w * p.z],
                     c: w * p.length_squared(),
                 });
-                count[v as usize + 1] += 1;
             }
         }
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let mut fill = count.clone();
-        let mut vt = vec![0u32; 3 * m];
-        for (f, t) in itris.iter().enumerate() {
-            for &v in t {
-                vt[fill[v as usize] as usize] = f as u32;
-                fill[v as usize] += 1;
-            }
-        }
-        // Neighbours: the corners following each vertex in its faces (each
-        // neighbour once, as the mesh is a closed oriented manifold).
-        let mut vv = vec![0u32; 3 * m];
-        let mut fill = count.clone();
-        for t in itris {
-            for i in 0..3 {
-                let v = t[i] as usize;
-                vv[fill[v] as usize] = t[(i + 1) % 3];
-                fill[v] += 1;
-            }
-        }
-        let vv_off = count.clone();
+        let vt = VertexFaces::new(n, itris);
+        // Neighbours: the corner following each vertex in each of its faces
+        // (each neighbour once, as the mesh is a closed oriented manifold).
+        let vv: Vec<u32> = vt.links(itris).into_iter().map(|l| l[0]).collect();
         // Each input triangle starts certified by the Lipschitz bound (its
         // corners are at distance 0) or, when a corner is not L-good, by
         // convexity on itself.
@@ -108,7 +87,7 @@ impl<'a> State<'a> {
         // (The keys are computed once: `floor` inside the comparator was a
         // tenth of the whole setup.)
         let mut keyed: Vec<([i64; 3], u32)> = (0..n as u32)
-            .filter(|&v| count[v as usize + 1] > count[v as usize])
+            .filter(|&v| !vt.of(v).is_empty())
             .map(|v| (key(input[v as usize]), v))
             .collect();
         keyed.sort_unstable();
@@ -159,7 +138,7 @@ impl<'a> State<'a> {
         let mut top = vec![f64::NEG_INFINITY; m];
         for c in (0..nc).rev() {
             let r = crep[c] as usize;
-            let f = vt[count[r] as usize];
+            let f = vt.of(r as u32)[0];
             let [a, b, cc] = itris[f as usize].map(|w| input[w as usize]);
             let d = dist2_point_tri(ccenter[c], a, b, cc).sqrt();
             assign[c] = f;
@@ -186,9 +165,7 @@ impl<'a> State<'a> {
             inp: Input {
                 input,
                 itris,
-                vt_off: count,
                 vt,
-                vv_off,
                 vv,
                 rho,
             },
@@ -801,9 +778,7 @@ impl<'a> State<'a> {
         self.changed = Vec::new();
         self.nstamp = Vec::new();
         self.inp.vv = Vec::new();
-        self.inp.vv_off = Vec::new();
-        self.inp.vt = Vec::new();
-        self.inp.vt_off = Vec::new();
+        self.inp.vt = VertexFaces::default();
         self.scratch.bucket = Vec::new();
         self.scratch.stack = Vec::new();
     }

@@ -202,8 +202,7 @@ impl<'a> State<'a> {
             let c = self.scratch.aff[i] as usize;
             for m in self.clusters.cmem_off[c]..self.clusters.cmem_off[c + 1] {
                 let p = self.clusters.cmem[m as usize] as usize;
-                for k in self.inp.vt_off[p]..self.inp.vt_off[p + 1] {
-                    let t = self.inp.vt[k as usize];
+                for &t in self.inp.vt.of(p as u32) {
                     if self.filing.tstamp[t as usize] != stamp
                         && self.filing.tassign[t as usize] == NONE
                     {

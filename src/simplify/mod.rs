@@ -33,6 +33,7 @@ use quadric::*;
 use queue::*;
 use state::*;
 
+use crate::adjacency::VertexFaces;
 use crate::error::Result;
 use crate::mesh::NONE;
 use crate::predicates;

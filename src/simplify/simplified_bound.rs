@@ -64,11 +64,7 @@ impl<'a> State<'a> {
             let mut bt = NONE;
             loop {
                 let cur = bp;
-                let (lo, hi) = (
-                    self.inp.vv_off[cur as usize] as usize,
-                    self.inp.vv_off[cur as usize + 1] as usize,
-                );
-                for &w in &self.inp.vv[lo..hi] {
+                for &w in &self.inp.vv[self.inp.vt.range(cur)] {
                     let d = d2(w);
                     if d < best {
                         best = d;
@@ -85,11 +81,7 @@ impl<'a> State<'a> {
                     (best, bt) = (d, t);
                 }
                 if best > limit2 && !from_start {
-                    let (lo, hi) = (
-                        self.inp.vv_off[bp as usize] as usize,
-                        self.inp.vv_off[bp as usize + 1] as usize,
-                    );
-                    for &w in &self.inp.vv[lo..hi] {
+                    for &w in &self.inp.vv[self.inp.vt.range(bp)] {
                         let (d, t) = self.ring_tri_dist2(x, w, limit2);
                         if d < best {
                             (best, bt) = (d, t);
@@ -114,11 +106,7 @@ impl<'a> State<'a> {
     /// and that triangle (stops once at most `limit2`).
     pub(super) fn ring_tri_dist2(&self, x: DVec3, v: u32, limit2: f64) -> (f64, u32) {
         let mut best = (f64::INFINITY, NONE);
-        let (lo, hi) = (
-            self.inp.vt_off[v as usize] as usize,
-            self.inp.vt_off[v as usize + 1] as usize,
-        );
-        for &t in &self.inp.vt[lo..hi] {
+        for &t in self.inp.vt.of(v) {
             let d = self.tri_dist2(x, t);
             if d < best.0 {
                 best = (d, t);

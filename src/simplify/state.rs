@@ -30,9 +30,10 @@ pub(super) struct State<'a> {
 pub(super) struct Input<'a> {
     pub(super) input: &'a [DVec3],
     pub(super) itris: &'a [[u32; 3]],
-    pub(super) vt_off: Vec<u32>,
-    pub(super) vt: Vec<u32>,
-    pub(super) vv_off: Vec<u32>,
+    /// The input triangles around each input vertex.
+    pub(super) vt: VertexFaces,
+    /// Per entry of `vt` (vertex `v`, face `t`): the corner of `t` after `v`;
+    /// the neighbours of `v` are `vv[vt.range(v)]`.
     pub(super) vv: Vec<u32>,
     /// Per input triangle: largest distance of one of its points to its nearest corner.
     pub(super) rho: Vec<f64>,
