@@ -1031,7 +1031,11 @@ pub unsafe extern "C" fn spherize_simplify(
         let points: Vec<DVec3> = sub
             .vertices
             .iter()
-            .map(|&v| pose.invert(s.positions[v as usize]))
+            .map(|&v| {
+                let k = -mesh.unit_exponent();
+                pose.invert(s.positions[v as usize])
+                    .map(|x| crate::predicates::scale_pow2(x, k))
+            })
             .collect();
         let inward = mesh.orientation() < 0;
         unsafe {

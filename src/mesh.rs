@@ -30,6 +30,9 @@ pub struct Mesh {
     edge_count: usize,
     /// +1 when the faces wind outward (positive enclosed volume), -1 inward.
     orientation: i32,
+    /// The power of two `k` such that the largest coordinate of a referenced
+    /// vertex, times 2^k, lies in [0.5, 1): see [`Mesh::unit_positions`].
+    unit_exponent: i32,
 }
 
 impl Mesh {
@@ -132,7 +135,9 @@ impl Mesh {
             unreferenced,
             edge_count,
             orientation: 1,
+            unit_exponent: 0,
         };
+        mesh.unit_exponent = crate::predicates::unit_exponent(mesh.referenced_max_coordinate());
         mesh.check_vertex_manifold()?;
         mesh.check_connected()?;
         let v_count = (n - mesh.unreferenced.len()) as i64;
@@ -158,6 +163,44 @@ impl Mesh {
 
     pub fn positions(&self) -> &[DVec3] {
         &self.positions
+    }
+    /// The power of two `k` of [`Mesh::unit_positions`].
+    pub fn unit_exponent(&self) -> i32 {
+        self.unit_exponent
+    }
+    /// The positions times 2^k ([`Mesh::unit_exponent`]): the largest
+    /// coordinate of a referenced vertex in [0.5, 1). Exact (a power of two)
+    /// unless a coordinate falls below the normal range, so a mesh and the
+    /// same mesh scaled by any power of two have the same unit positions, bit
+    /// for bit; every floating-point step after validation works on these,
+    /// and never overflows or underflows because of the input's units. An
+    /// unreferenced vertex whose scaled position would overflow keeps its
+    /// direction at the largest finite scale.
+    pub fn unit_positions(&self) -> Vec<DVec3> {
+        let k = self.unit_exponent;
+        self.positions
+            .iter()
+            .map(|&p| {
+                let q = p.map(|x| crate::predicates::scale_pow2(x, k));
+                if q.is_finite() {
+                    q
+                } else {
+                    // only an unreferenced vertex can be that far out
+                    let own = crate::predicates::unit_exponent(p.abs().max_element());
+                    p.map(|x| crate::predicates::scale_pow2(x, own)) * f64::MAX.sqrt()
+                }
+            })
+            .collect()
+    }
+
+    fn referenced_max_coordinate(&self) -> f64 {
+        let mut max = 0.0f64;
+        for (v, p) in self.positions.iter().enumerate() {
+            if self.vertex_he[v] != NONE {
+                max = max.max(p.abs().max_element());
+            }
+        }
+        max
     }
     pub fn triangles(&self) -> &[[u32; 3]] {
         &self.triangles
@@ -339,31 +382,33 @@ impl Mesh {
     }
 
     fn compute_orientation(&self) -> Result<i32> {
-        // Signed volume about the vertex centroid, summed in f64. The sign is
-        // all that is used; a volume that vanishes relative to the bounding
-        // box is refused rather than guessed.
-        let c = self.positions.iter().copied().sum::<DVec3>() / self.positions.len() as f64;
-        let mut vol = 0.0;
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for p in &self.positions {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
+        // The exact sign of the enclosed volume, at any scale (see
+        // `predicates::volume_sign`); only an exactly zero volume is refused.
+        match crate::predicates::volume_sign(&self.positions, &self.triangles) {
+            0 => {
+                let (mut lo, mut hi) =
+                    (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+                for p in self.unit_positions() {
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                }
+                let k = self.unit_exponent;
+                let unit_diag = (hi - lo).length();
+                let diag = crate::predicates::scale_pow2(unit_diag, -k);
+                let diag = if diag.is_finite() && (diag > 0.0) == (unit_diag > 0.0) {
+                    format!("{diag:e}")
+                } else {
+                    format!("{unit_diag:e} x 2^{}", -k)
+                };
+                err(
+                    Status::ZeroVolume,
+                    format!(
+                        "the enclosed volume is 0e0 (bounding-box diagonal {diag}): the surface is flat, so its orientation is undefined"
+                    ),
+                )
+            }
+            s => Ok(s),
         }
-        for t in &self.triangles {
-            let [a, b, c3] = t.map(|v| self.positions[v as usize] - c);
-            vol += a.dot(b.cross(c3));
-        }
-        let diag = (hi - lo).length();
-        if !(vol.abs() > 1e-12 * diag * diag * diag) {
-            return err(
-                Status::ZeroVolume,
-                format!(
-                    "the enclosed volume is {:e} (bounding-box diagonal {diag:e}): the surface is flat, so its orientation is undefined",
-                    vol / 6.0
-                ),
-            );
-        }
-        Ok(if vol > 0.0 { 1 } else { -1 })
     }
 }
 

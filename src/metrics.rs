@@ -13,11 +13,16 @@
 //!   and every angle of a face sums with its two siblings to pi; it is also
 //!   what the textured or remeshed sphere mesh looks like to a renderer.
 //!   Only the covering degree uses spherical areas.
+//! - Scale: both point sets are first rescaled by a power of two (exactly)
+//!   so that their largest used coordinate lies in [0.5, 1); every field is
+//!   invariant under a uniform scale of either mesh, so this changes no
+//!   value and lets meshes of any units (1e-300 or 1e300) be measured
+//!   without overflow or underflow.
 //! - Orientation: the triangles may be wound outward or inward. The
-//!   orientation `s` is the sign of the original's signed volume
+//!   orientation `s` is the exact sign of the original's signed volume
 //!   `sum over faces of (a - c) . ((b - c) x (d - c))`, with `c` the centroid
-//!   of the vertices the faces use (+1 when that sum is positive, -1 when it
-//!   is negative, +1 when it is zero or not finite). A face of the map is
+//!   of the vertices the faces use (`predicates::volume_sign`; +1 when that
+//!   sum is positive, -1 when it is negative, +1 when it is exactly zero). A face of the map is
 //!   valid when the exact predicate `orient_origin` of its image points has
 //!   the sign `s`: for an inward-wound input, a valid map has every face
 //!   NEGATIVE against the origin.
@@ -169,31 +174,14 @@ pub fn try_measure(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> R
     Ok(measure_unchecked(original, sphere, tris))
 }
 
-/// +1 when the faces wind outward around the volume they enclose (see the module doc).
+/// +1 when the faces wind outward around the volume they enclose (see the
+/// module doc): the exact sign, at any scale.
 pub fn orientation(original: &[DVec3], tris: &[[u32; 3]]) -> i32 {
-    let mut count = 0usize;
-    let mut c = DVec3::ZERO;
-    let mut seen = vec![false; original.len()];
-    for t in tris {
-        for &v in t {
-            if !seen[v as usize] {
-                seen[v as usize] = true;
-                c += original[v as usize];
-                count += 1;
-            }
-        }
+    if crate::predicates::volume_sign(original, tris) < 0 {
+        -1
+    } else {
+        1
     }
-    if count > 0 {
-        c /= count as f64;
-    }
-    let vol: f64 = tris
-        .iter()
-        .map(|t| {
-            let [a, b, d] = t.map(|v| original[v as usize] - c);
-            a.dot(b.cross(d))
-        })
-        .sum();
-    if vol < 0.0 { -1 } else { 1 }
 }
 
 /// The corner angles (at a, b, c) of a triangle, each atan2(|u x v|, u . v) in [0, pi].
@@ -269,7 +257,27 @@ pub fn stretch_squared(a: DVec3, b: DVec3, c: DVec3, p: DVec3, q: DVec3, r: DVec
     frobenius / 2.0
 }
 
+/// `points` times the power of two that puts their largest coordinate used
+/// by `tris` in [0.5, 1) (unchanged when that is zero).
+fn unit_scaled(points: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
+    let max = tris
+        .iter()
+        .flatten()
+        .map(|&v| points[v as usize].abs().max_element())
+        .fold(0.0, f64::max);
+    if max == 0.0 {
+        return points.to_vec();
+    }
+    let k = crate::predicates::unit_exponent(max);
+    points
+        .iter()
+        .map(|p| p.map(|x| crate::predicates::scale_pow2(x, k)))
+        .collect()
+}
+
 fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> Distortion {
+    let original = &unit_scaled(original, tris)[..];
+    let sphere = &unit_scaled(sphere, tris)[..];
     let s = orientation(original, tris);
     let mut d = Distortion::default();
 

@@ -83,7 +83,9 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
     // Step 1.
     let t = Instant::now();
     progress.report(Stage::Normalize, 0.0)?;
-    let mut normalized = mesh.positions().to_vec();
+    // Exactly rescaled by a power of two first: the map does not depend on
+    // the input's units (see `Mesh::unit_positions`).
+    let mut normalized = mesh.unit_positions();
     let pose = pca_normalize(&mut normalized, Some(&referenced));
     report.time_normalize = t.elapsed().as_secs_f64();
 
@@ -121,10 +123,11 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
     Ok(Output { sphere, report })
 }
 
-/// Bounding-box diagonal of the referenced input vertices, in normalized units.
+/// Bounding-box diagonal of the referenced input vertices, in normalized
+/// units (`pose` is the pose of the mesh's unit positions).
 fn normalized_diagonal(mesh: &Mesh, pose: &Pose) -> f64 {
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for (v, p) in mesh.positions().iter().enumerate() {
+    for (v, p) in mesh.unit_positions().iter().enumerate() {
         if mesh.is_referenced(v as u32) {
             lo = lo.min(*p);
             hi = hi.max(*p);
@@ -133,7 +136,10 @@ fn normalized_diagonal(mesh: &Mesh, pose: &Pose) -> f64 {
     (hi - lo).length() * pose.scale
 }
 
-/// Step 2 alone, for diagnostics: the simplified mesh of `mesh` under `opts`.
+/// Step 2 alone, for diagnostics: the simplified mesh of `mesh` under `opts`,
+/// the pose of step 1 (of the mesh's unit positions: undo it, then scale by
+/// 2^-[`Mesh::unit_exponent`], to return to the input's coordinates) and
+/// the normalized bounding-box diagonal.
 pub fn simplify_mesh(
     mesh: &Mesh,
     opts: &Options,
@@ -142,7 +148,7 @@ pub fn simplify_mesh(
     let referenced: Vec<u32> = (0..mesh.vertex_count() as u32)
         .filter(|&v| mesh.is_referenced(v))
         .collect();
-    let mut normalized = mesh.positions().to_vec();
+    let mut normalized = mesh.unit_positions();
     let pose = pca_normalize(&mut normalized, Some(&referenced));
     let diag = normalized_diagonal(mesh, &pose);
     let s = simplify(
