@@ -149,6 +149,22 @@ else()
   message(STATUS "cpp_tests: ${SPHERIZE_SHARED_DIR}/meshes not found, real-mesh tests skipped")
 endif()
 
+# Memory exhaustion (issue 11): a C program under an address-space limit
+# (setrlimit RLIMIT_AS) gets SPHERIZE_OUT_OF_MEMORY for a mesh too large for
+# it, frees it, and maps a small mesh in the same process. Skipped (77) where
+# RLIMIT_AS does not exist.
+add_executable(spherize_oom oom.c)
+target_include_directories(spherize_oom PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../include")
+target_link_libraries(spherize_oom PRIVATE spherize::spherize)
+if(NOT WIN32)
+  target_link_libraries(spherize_oom PRIVATE m)
+endif()
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(spherize_oom PRIVATE -Wall -Wextra)
+endif()
+set(_labels memory)
+spherize_cpp_test(cpp.oom $<TARGET_FILE:spherize_oom>)
+
 # Peer comparison (a benchmark: not a test). Build the target to print the table:
 #   cmake --build build --target spherize_cpp_bench
 add_custom_target(spherize_cpp_bench

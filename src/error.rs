@@ -148,3 +148,112 @@ pub type Result<T> = std::result::Result<T, Error>;
 pub fn err<T>(status: Status, message: impl Into<String>) -> Result<T> {
     Err(Error::new(status, message))
 }
+
+/// Bytes per face and per vertex, and a fixed amount, that a call is
+/// estimated to need at its peak (see [`probe_memory`]).
+#[derive(Clone, Copy, Debug)]
+pub struct MemoryEstimate {
+    pub per_face: usize,
+    pub per_vertex: usize,
+    pub fixed: usize,
+}
+
+impl MemoryEstimate {
+    /// Validation ([`crate::mesh::Mesh::new`]): the edge keys and their sort,
+    /// the twins, the fans and the components (measured: about 150 bytes per face).
+    pub const VALIDATE: MemoryEstimate = MemoryEstimate {
+        per_face: 320,
+        per_vertex: 96,
+        fixed: 1 << 20,
+    };
+    /// A whole map (steps 1 to 5, the optimizer and the certificate), or the
+    /// simplification alone: twice the peak heap measured with heaptrack on
+    /// the CLI (about 500 bytes per face, file reading included, on meshes of
+    /// 8 thousand to 330 thousand faces), and 64 MiB for the optimizer's
+    /// threads (their stacks) and the allocator's own reservations: with less,
+    /// a sweep of address-space limits found runs that passed the probe and
+    /// then failed an allocation.
+    pub const MAP: MemoryEstimate = MemoryEstimate {
+        per_face: 1024,
+        per_vertex: 256,
+        fixed: 64 << 20,
+    };
+    /// The distortion metrics.
+    pub const MEASURE: MemoryEstimate = MemoryEstimate {
+        per_face: 128,
+        per_vertex: 128,
+        fixed: 1 << 20,
+    };
+
+    /// The estimate for a mesh, in bytes (None when it does not fit in a `usize`).
+    pub fn bytes(&self, vertices: usize, faces: usize) -> Option<usize> {
+        faces
+            .checked_mul(self.per_face)?
+            .checked_add(vertices.checked_mul(self.per_vertex)?)?
+            .checked_add(self.fixed)
+    }
+}
+
+/// Checks, before any allocation whose size comes from the input, that the
+/// memory a call is estimated to need can be had: reserves it in one
+/// fallible allocation (address space only, never touched) and frees it at
+/// once. `OutOfMemory` with a message when it cannot, so that the caller gets
+/// a status instead of the abort with which Rust answers a failed
+/// allocation. `what` names the call ("mapping", "validating").
+pub fn probe_memory(
+    estimate: MemoryEstimate,
+    vertices: usize,
+    faces: usize,
+    what: &str,
+) -> Result<()> {
+    let fail = |bytes: Option<usize>| {
+        let need = match bytes {
+            Some(b) => format!("about {} MiB", b.div_ceil(1 << 20)),
+            None => "more than the address space".to_string(),
+        };
+        Error::new(
+            Status::OutOfMemory,
+            format!(
+                "out of memory: {what} a mesh of {vertices} vertices and {faces} faces needs {need}, which cannot be allocated"
+            ),
+        )
+    };
+    let bytes = estimate.bytes(vertices, faces);
+    let Some(b) = bytes.filter(|&b| b <= isize::MAX as usize) else {
+        return Err(fail(bytes));
+    };
+    let mut probe: Vec<u8> = Vec::new();
+    if probe.try_reserve_exact(b).is_err() {
+        return Err(fail(bytes));
+    }
+    // Keeps the reservation from being optimized away.
+    std::hint::black_box(&mut probe);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_estimate_beyond_the_address_space_is_out_of_memory() {
+        let e = probe_memory(
+            MemoryEstimate::MAP,
+            usize::MAX / 4,
+            usize::MAX / 4,
+            "mapping",
+        )
+        .unwrap_err();
+        assert_eq!(e.status, Status::OutOfMemory);
+        assert!(
+            e.message.starts_with("out of memory: mapping a mesh of"),
+            "{e}"
+        );
+        assert!(e.message.contains("more than the address space"), "{e}");
+        // 2^62 bytes fit in a usize but no machine has them
+        let e = probe_memory(MemoryEstimate::MAP, 0, 1 << 52, "mapping").unwrap_err();
+        assert_eq!(e.status, Status::OutOfMemory, "{e}");
+        assert!(e.message.contains("MiB, which cannot be allocated"), "{e}");
+        probe_memory(MemoryEstimate::MAP, 1000, 2000, "mapping").unwrap();
+    }
+}

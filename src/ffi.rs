@@ -1110,7 +1110,7 @@ pub unsafe extern "C" fn spherize_measure(
                 }
             }
         }
-        let d = metrics::measure(mesh.positions(), &sphere, mesh.triangles());
+        let d = metrics::try_measure(mesh.positions(), &sphere, mesh.triangles())?;
         unsafe { write_distortion(out_distortion, size, &d) };
         Ok(())
     })

@@ -45,6 +45,7 @@ impl Mesh {
     ) -> Result<Mesh> {
         let n = positions.len();
         let m = triangles.len();
+        crate::error::probe_memory(crate::error::MemoryEstimate::VALIDATE, n, m, "validating")?;
         if n < 4 {
             return err(
                 Status::TooFewVertices,

@@ -138,6 +138,12 @@ pub fn measure(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> Disto
 /// face and vertex, `NonFiniteCoordinate` naming the vertex and the array.
 pub fn try_measure(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> Result<Distortion> {
     let n = original.len().min(sphere.len());
+    crate::error::probe_memory(
+        crate::error::MemoryEstimate::MEASURE,
+        original.len().max(sphere.len()),
+        tris.len(),
+        "measuring",
+    )?;
     for (f, t) in tris.iter().enumerate() {
         for &v in t {
             if v as usize >= n {

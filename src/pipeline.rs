@@ -20,7 +20,7 @@ use glam::DVec3;
 
 use crate::baselines;
 use crate::certify::certify;
-use crate::error::Result;
+use crate::error::{MemoryEstimate, Result, probe_memory};
 use crate::flatten::{FlattenOptions, flatten};
 use crate::mesh::{Mesh, ValidateOptions};
 use crate::metrics;
@@ -49,6 +49,13 @@ pub fn spherize(
     progress: &mut Progress,
 ) -> Result<Output> {
     opts.validate()?;
+    // The copies below and validation, then (in `spherize_mesh`) the map.
+    probe_memory(
+        MemoryEstimate::MAP,
+        positions.len(),
+        triangles.len(),
+        "mapping",
+    )?;
     let t = Instant::now();
     progress.report(Stage::Validate, 0.0)?;
     let mesh = Mesh::new(
@@ -68,6 +75,12 @@ pub fn spherize(
 /// Maps an already validated mesh.
 pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Result<Output> {
     opts.validate()?;
+    probe_memory(
+        MemoryEstimate::MAP,
+        mesh.vertex_count(),
+        mesh.face_count(),
+        "mapping",
+    )?;
     let start = Instant::now();
     let mut report = Report {
         input_vertices: mesh.vertex_count() as u64,
@@ -115,7 +128,7 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
     let t = Instant::now();
     progress.report(Stage::Certify, 0.0)?;
     certify(&sphere, &tris)?;
-    let d = metrics::measure(mesh.positions(), &sphere, mesh.triangles());
+    let d = metrics::try_measure(mesh.positions(), &sphere, mesh.triangles())?;
     report.set_distortion(&d);
     report.time_certify = t.elapsed().as_secs_f64();
     progress.report(Stage::Certify, 1.0)?;
@@ -145,6 +158,12 @@ pub fn simplify_mesh(
     opts: &Options,
     progress: &mut Progress,
 ) -> Result<(Simplified, Pose, f64)> {
+    probe_memory(
+        MemoryEstimate::MAP,
+        mesh.vertex_count(),
+        mesh.face_count(),
+        "simplifying",
+    )?;
     let referenced: Vec<u32> = (0..mesh.vertex_count() as u32)
         .filter(|&v| mesh.is_referenced(v))
         .collect();

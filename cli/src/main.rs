@@ -142,6 +142,8 @@ enum Failure {
     InvalidMesh(String),
     Map(String),
     Output(String),
+    /// The memory the run needs cannot be allocated (`SPHERIZE_OUT_OF_MEMORY`).
+    OutOfMemory(String),
 }
 
 impl Failure {
@@ -152,6 +154,7 @@ impl Failure {
             Failure::InvalidMesh(_) => 4,
             Failure::Map(_) => 5,
             Failure::Output(_) => 6,
+            Failure::OutOfMemory(_) => 7,
         }
     }
     fn message(&self) -> &str {
@@ -160,7 +163,8 @@ impl Failure {
             | Failure::Input(m)
             | Failure::InvalidMesh(m)
             | Failure::Map(m)
-            | Failure::Output(m) => m,
+            | Failure::Output(m)
+            | Failure::OutOfMemory(m) => m,
         }
     }
 }
@@ -398,6 +402,23 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         "options": json::options_json(&opts),
     });
 
+    // Memory first: the copies below, validation and the map, estimated and
+    // reserved before any of them allocates (a failed allocation would abort).
+    if let Err(e) = spherize::error::probe_memory(
+        spherize::error::MemoryEstimate::MAP,
+        input.positions.len(),
+        input.triangles.len(),
+        "mapping",
+    ) {
+        let f = Failure::OutOfMemory(format!("{name}: {e}"));
+        return Err(fail_with_report(
+            outputs.report.as_deref(),
+            base,
+            f,
+            Some(e.status),
+        ));
+    }
+
     // Validation.
     let t = Instant::now();
     let mesh = match Mesh::new(
@@ -409,7 +430,11 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     ) {
         Ok(m) => m,
         Err(e) => {
-            let f = Failure::InvalidMesh(format!("{name}: invalid mesh: {e}"));
+            let f = if e.status == Status::OutOfMemory {
+                Failure::OutOfMemory(format!("{name}: {e}"))
+            } else {
+                Failure::InvalidMesh(format!("{name}: invalid mesh: {e}"))
+            };
             return Err(fail_with_report(
                 outputs.report.as_deref(),
                 base,
@@ -469,6 +494,8 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         Err(e) => {
             let f = if e.status == Status::InvalidOption {
                 Failure::Usage(format!("invalid option: {e}"))
+            } else if e.status == Status::OutOfMemory {
+                Failure::OutOfMemory(format!("{name}: {e}"))
             } else {
                 Failure::Map(format!("{name}: could not map: {e}"))
             };
