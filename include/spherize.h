@@ -218,7 +218,8 @@ enum spherize_status
      */
     SPHERIZE_CANCELLED = 16,
     /**
-     * An allocation failed.
+     * The memory the call needs cannot be allocated (it is estimated and reserved before
+     * the call allocates for the mesh; the message says how much).
      */
     SPHERIZE_OUT_OF_MEMORY = 17,
     /**
@@ -718,6 +719,13 @@ spherize_status spherize_options_init(struct spherize_options *options,
  *
  * Returns `SPHERIZE_OK`, or the status of the first failure; on failure nothing is written
  * and `spherize_last_error_message` names the offending element (face, vertex, edge, genus).
+ *
+ * Any units: the mesh is rescaled exactly by a power of two before any computation, so a
+ * mesh and the same mesh scaled by 2^k (from 2^-1000 to 2^1000, and beyond while no
+ * coordinate leaves the normal range) get the same map, bit for bit; every decision is
+ * exact at any scale. Memory: the memory the run is estimated to need (about 1 KiB per
+ * face and 64 MiB) is reserved before it starts; when that fails the result is
+ * `SPHERIZE_OUT_OF_MEMORY` with a message, and the process is unaffected.
  *
  * # Safety
  * Pointers must be NULL or point to the documented number of elements.

@@ -46,7 +46,8 @@ pub enum Status {
     DidNotConverge = 15,
     /// The progress callback asked to stop.
     Cancelled = 16,
-    /// An allocation failed.
+    /// The memory the call needs cannot be allocated (it is estimated and reserved before
+    /// the call allocates for the mesh; the message says how much).
     OutOfMemory = 17,
     /// A bug: a panic inside the library was caught at the C boundary.
     Panic = 18,
@@ -150,7 +151,9 @@ pub fn err<T>(status: Status, message: impl Into<String>) -> Result<T> {
 }
 
 /// Bytes per face and per vertex, and a fixed amount, that a call is
-/// estimated to need at its peak (see [`probe_memory`]).
+/// estimated to need at its peak (see [`probe_memory`]). Not part of the C API.
+///
+/// cbindgen:ignore
 #[derive(Clone, Copy, Debug)]
 pub struct MemoryEstimate {
     pub per_face: usize,
@@ -158,6 +161,7 @@ pub struct MemoryEstimate {
     pub fixed: usize,
 }
 
+/// cbindgen:ignore
 impl MemoryEstimate {
     /// Validation ([`crate::mesh::Mesh::new`]): the edge keys and their sort,
     /// the twins, the fans and the components (measured: about 150 bytes per face).
