@@ -722,44 +722,85 @@ unsafe fn write_report(out: *mut spherize_report, size: usize, r: &Report) {
     macro_rules! put {
         ($($f:ident = $v:expr),* $(,)?) => { $( write_field!(out, R, size, $f, $v); )* };
     }
+    // Every field by name, without `..`: a field added to the report that is
+    // not written here does not compile.
+    let &Report {
+        input_vertices,
+        input_faces,
+        unreferenced_vertices,
+        simplified_vertices,
+        simplified_faces,
+        collapses,
+        fallback_collapses,
+        base_vertices,
+        flatten_moves,
+        flatten_rounds,
+        invisible_faces_after_flatten,
+        splits,
+        relax_moves,
+        path,
+        hausdorff,
+        hausdorff_input_to_simplified,
+        hausdorff_simplified_to_input,
+        angle_distortion_sum,
+        angle_distortion_mean,
+        area_distortion,
+        flipped_faces,
+        degenerate_faces,
+        time_validate,
+        time_normalize,
+        time_simplify,
+        time_flatten,
+        time_project,
+        time_reinsert,
+        time_relax,
+        time_certify,
+        time_total,
+        stretch_efficiency,
+        area_ratio_std,
+        log_area_std,
+        area_weight,
+        optimize_levels,
+        optimize_iterations,
+    } = r;
     put!(
-        input_vertices = r.input_vertices,
-        input_faces = r.input_faces,
-        unreferenced_vertices = r.unreferenced_vertices,
-        simplified_vertices = r.simplified_vertices,
-        simplified_faces = r.simplified_faces,
-        collapses = r.collapses,
-        fallback_collapses = r.fallback_collapses,
-        base_vertices = r.base_vertices,
-        flatten_moves = r.flatten_moves,
-        flatten_rounds = r.flatten_rounds,
-        invisible_faces_after_flatten = r.invisible_faces_after_flatten,
-        splits = r.splits,
-        relax_moves = r.relax_moves,
-        path = r.path as u32,
-        hausdorff = r.hausdorff,
-        hausdorff_input_to_simplified = r.hausdorff_input_to_simplified,
-        hausdorff_simplified_to_input = r.hausdorff_simplified_to_input,
-        angle_distortion_sum = r.angle_distortion_sum,
-        angle_distortion_mean = r.angle_distortion_mean,
-        area_distortion = r.area_distortion,
-        flipped_faces = r.flipped_faces,
-        degenerate_faces = r.degenerate_faces,
-        time_validate = r.time_validate,
-        time_normalize = r.time_normalize,
-        time_simplify = r.time_simplify,
-        time_flatten = r.time_flatten,
-        time_project = r.time_project,
-        time_reinsert = r.time_reinsert,
-        time_relax = r.time_relax,
-        time_certify = r.time_certify,
-        time_total = r.time_total,
-        stretch_efficiency = r.stretch_efficiency,
-        area_ratio_std = r.area_ratio_std,
-        log_area_std = r.log_area_std,
-        area_weight = r.area_weight,
-        optimize_levels = r.optimize_levels,
-        optimize_iterations = r.optimize_iterations,
+        input_vertices = input_vertices,
+        input_faces = input_faces,
+        unreferenced_vertices = unreferenced_vertices,
+        simplified_vertices = simplified_vertices,
+        simplified_faces = simplified_faces,
+        collapses = collapses,
+        fallback_collapses = fallback_collapses,
+        base_vertices = base_vertices,
+        flatten_moves = flatten_moves,
+        flatten_rounds = flatten_rounds,
+        invisible_faces_after_flatten = invisible_faces_after_flatten,
+        splits = splits,
+        relax_moves = relax_moves,
+        path = path as u32,
+        hausdorff = hausdorff,
+        hausdorff_input_to_simplified = hausdorff_input_to_simplified,
+        hausdorff_simplified_to_input = hausdorff_simplified_to_input,
+        angle_distortion_sum = angle_distortion_sum,
+        angle_distortion_mean = angle_distortion_mean,
+        area_distortion = area_distortion,
+        flipped_faces = flipped_faces,
+        degenerate_faces = degenerate_faces,
+        time_validate = time_validate,
+        time_normalize = time_normalize,
+        time_simplify = time_simplify,
+        time_flatten = time_flatten,
+        time_project = time_project,
+        time_reinsert = time_reinsert,
+        time_relax = time_relax,
+        time_certify = time_certify,
+        time_total = time_total,
+        stretch_efficiency = stretch_efficiency,
+        area_ratio_std = area_ratio_std,
+        log_area_std = log_area_std,
+        area_weight = area_weight,
+        optimize_levels = optimize_levels,
+        optimize_iterations = optimize_iterations,
     );
 }
 
@@ -1237,6 +1278,200 @@ mod tests {
         let m = unsafe { spherize_last_error_message(buf.as_mut_ptr() as *mut c_char, buf.len()) };
         assert_eq!(m, n);
         String::from_utf8(buf[..n].to_vec()).unwrap()
+    }
+
+    /// Every field of `spherize_report` is written by a successful map: the
+    /// struct starts filled with a sentinel byte, and no field may still hold
+    /// it. The destructuring has no `..`, so a field added to the C struct
+    /// must be listed here too.
+    #[test]
+    fn a_map_writes_every_field_of_the_report() {
+        const SENTINEL: u8 = 0xAB;
+        fn unwritten<T: Copy>(x: T) -> bool {
+            let bytes = unsafe {
+                std::slice::from_raw_parts(&x as *const T as *const u8, std::mem::size_of::<T>())
+            };
+            bytes.iter().all(|&b| b == SENTINEL)
+        }
+        let s = crate::shapes::noisy_blob(1);
+        let pos: Vec<f64> = s.positions.iter().flat_map(|p| p.to_array()).collect();
+        let tris: Vec<u32> = s.triangles.iter().flatten().copied().collect();
+        let mut sphere = vec![0.0f64; pos.len()];
+        let mut rep = std::mem::MaybeUninit::<spherize_report>::uninit();
+        let rep = unsafe {
+            ptr::write_bytes(
+                rep.as_mut_ptr() as *mut u8,
+                SENTINEL,
+                std::mem::size_of::<spherize_report>(),
+            );
+            let mut rep = rep.assume_init();
+            rep.struct_size = std::mem::size_of::<spherize_report>();
+            let status = spherize_map(
+                pos.as_ptr(),
+                0,
+                s.positions.len(),
+                tris.as_ptr(),
+                s.triangles.len(),
+                ptr::null(),
+                sphere.as_mut_ptr(),
+                &mut rep,
+            );
+            assert_eq!(status, Status::Ok, "{}", last_error());
+            rep
+        };
+        let spherize_report {
+            struct_size: _,
+            input_vertices,
+            input_faces,
+            unreferenced_vertices,
+            simplified_vertices,
+            simplified_faces,
+            collapses,
+            fallback_collapses,
+            base_vertices,
+            flatten_moves,
+            flatten_rounds,
+            invisible_faces_after_flatten,
+            splits,
+            relax_moves,
+            path,
+            hausdorff,
+            hausdorff_input_to_simplified,
+            hausdorff_simplified_to_input,
+            angle_distortion_sum,
+            angle_distortion_mean,
+            area_distortion,
+            flipped_faces,
+            degenerate_faces,
+            time_validate,
+            time_normalize,
+            time_simplify,
+            time_flatten,
+            time_project,
+            time_reinsert,
+            time_relax,
+            time_certify,
+            time_total,
+            stretch_efficiency,
+            area_ratio_std,
+            log_area_std,
+            area_weight,
+            optimize_levels,
+            optimize_iterations,
+        } = rep;
+        let mut missing = Vec::new();
+        if unwritten(input_vertices) {
+            missing.push("input_vertices");
+        }
+        if unwritten(input_faces) {
+            missing.push("input_faces");
+        }
+        if unwritten(unreferenced_vertices) {
+            missing.push("unreferenced_vertices");
+        }
+        if unwritten(simplified_vertices) {
+            missing.push("simplified_vertices");
+        }
+        if unwritten(simplified_faces) {
+            missing.push("simplified_faces");
+        }
+        if unwritten(collapses) {
+            missing.push("collapses");
+        }
+        if unwritten(fallback_collapses) {
+            missing.push("fallback_collapses");
+        }
+        if unwritten(base_vertices) {
+            missing.push("base_vertices");
+        }
+        if unwritten(flatten_moves) {
+            missing.push("flatten_moves");
+        }
+        if unwritten(flatten_rounds) {
+            missing.push("flatten_rounds");
+        }
+        if unwritten(invisible_faces_after_flatten) {
+            missing.push("invisible_faces_after_flatten");
+        }
+        if unwritten(splits) {
+            missing.push("splits");
+        }
+        if unwritten(relax_moves) {
+            missing.push("relax_moves");
+        }
+        if unwritten(path) {
+            missing.push("path");
+        }
+        if unwritten(hausdorff) {
+            missing.push("hausdorff");
+        }
+        if unwritten(hausdorff_input_to_simplified) {
+            missing.push("hausdorff_input_to_simplified");
+        }
+        if unwritten(hausdorff_simplified_to_input) {
+            missing.push("hausdorff_simplified_to_input");
+        }
+        if unwritten(angle_distortion_sum) {
+            missing.push("angle_distortion_sum");
+        }
+        if unwritten(angle_distortion_mean) {
+            missing.push("angle_distortion_mean");
+        }
+        if unwritten(area_distortion) {
+            missing.push("area_distortion");
+        }
+        if unwritten(flipped_faces) {
+            missing.push("flipped_faces");
+        }
+        if unwritten(degenerate_faces) {
+            missing.push("degenerate_faces");
+        }
+        if unwritten(time_validate) {
+            missing.push("time_validate");
+        }
+        if unwritten(time_normalize) {
+            missing.push("time_normalize");
+        }
+        if unwritten(time_simplify) {
+            missing.push("time_simplify");
+        }
+        if unwritten(time_flatten) {
+            missing.push("time_flatten");
+        }
+        if unwritten(time_project) {
+            missing.push("time_project");
+        }
+        if unwritten(time_reinsert) {
+            missing.push("time_reinsert");
+        }
+        if unwritten(time_relax) {
+            missing.push("time_relax");
+        }
+        if unwritten(time_certify) {
+            missing.push("time_certify");
+        }
+        if unwritten(time_total) {
+            missing.push("time_total");
+        }
+        if unwritten(stretch_efficiency) {
+            missing.push("stretch_efficiency");
+        }
+        if unwritten(area_ratio_std) {
+            missing.push("area_ratio_std");
+        }
+        if unwritten(log_area_std) {
+            missing.push("log_area_std");
+        }
+        if unwritten(area_weight) {
+            missing.push("area_weight");
+        }
+        if unwritten(optimize_levels) {
+            missing.push("optimize_levels");
+        }
+        if unwritten(optimize_iterations) {
+            missing.push("optimize_iterations");
+        }
+        assert!(missing.is_empty(), "fields not written: {missing:?}");
     }
 
     #[test]
