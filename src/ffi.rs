@@ -1057,9 +1057,8 @@ pub unsafe extern "C" fn spherize_simplify(
                 run.options.ignore_unreferenced,
             )?
         };
-        let (s, pose, _diag) = run.with_progress(|o, p| pipeline::simplify_mesh(&mesh, o, p))?;
-        let sub = s.pm.extract();
-        let (nv, nt) = (sub.vertices.len(), sub.tris.len());
+        let coarse = run.with_progress(|o, p| pipeline::simplify_mesh(&mesh, o, p))?;
+        let (nv, nt) = (coarse.vertices.len(), coarse.triangles.len());
         if (!out_positions.is_null() || !out_vertex_ids.is_null()) && vertex_capacity < nv {
             return err(
                 Status::BufferTooSmall,
@@ -1076,30 +1075,19 @@ pub unsafe extern "C" fn spherize_simplify(
                 ),
             );
         }
-        let points: Vec<DVec3> = sub
-            .vertices
-            .iter()
-            .map(|&v| {
-                let k = -mesh.unit_exponent();
-                pose.invert(s.positions[v as usize])
-                    .map(|x| crate::predicates::scale_pow2(x, k))
-            })
-            .collect();
-        let inward = mesh.orientation() < 0;
         unsafe {
             out_vertex_count.write_unaligned(nv);
             out_triangle_count.write_unaligned(nt);
             if !out_positions.is_null() {
-                write_points(out_positions, &points);
+                write_points(out_positions, &coarse.positions);
             }
             if !out_vertex_ids.is_null() {
-                for (i, &v) in sub.vertices.iter().enumerate() {
+                for (i, &v) in coarse.vertices.iter().enumerate() {
                     out_vertex_ids.add(i).write_unaligned(v);
                 }
             }
             if !out_triangles.is_null() {
-                for (f, t) in sub.tris.iter().enumerate() {
-                    let t = if inward { [t[0], t[2], t[1]] } else { *t };
+                for (f, t) in coarse.triangles.iter().enumerate() {
                     for (k, &v) in t.iter().enumerate() {
                         out_triangles.add(3 * f + k).write_unaligned(v);
                     }

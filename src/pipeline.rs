@@ -27,8 +27,8 @@ use crate::metrics;
 use crate::normalize::{Pose, pca_normalize};
 use crate::optimize::{OptimizeOptions, Threads, optimize};
 use crate::options::{Method, Options};
+use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
-use crate::progressive::ProgressiveMesh;
 use crate::reinsert::reinsert;
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
@@ -149,11 +149,49 @@ fn normalized_diagonal(mesh: &Mesh, pose: &Pose) -> f64 {
     (hi - lo).length() * pose.scale
 }
 
-/// Step 2 alone, for diagnostics: the simplified mesh of `mesh` under `opts`,
-/// the pose of step 1 (of the mesh's unit positions: undo it, then scale by
-/// 2^-[`Mesh::unit_exponent`], to return to the input's coordinates) and
-/// the normalized bounding-box diagonal.
-pub fn simplify_mesh(
+/// The simplified mesh of step 2, in the input's terms.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Coarse {
+    /// The input vertex each coarse vertex is.
+    pub vertices: Vec<u32>,
+    /// Their positions in the input's coordinates (the pose of step 1 and
+    /// the exact rescaling undone; optimal placement may have moved them).
+    pub positions: Vec<DVec3>,
+    /// Triangles over the coarse vertices (indices into `vertices`), wound
+    /// as the input is (inward when the input is).
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Step 2 alone (what `spherize_simplify` returns): the simplified mesh of
+/// `mesh` under `opts`, in the input's coordinates and winding.
+pub fn simplify_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Result<Coarse> {
+    let (s, pose, _diag) = simplify_normalized(mesh, opts, progress)?;
+    let sub = s.pm.extract();
+    let k = -mesh.unit_exponent();
+    let positions = sub
+        .vertices
+        .iter()
+        .map(|&v| {
+            pose.invert(s.positions[v as usize])
+                .map(|x| scale_pow2(x, k))
+        })
+        .collect();
+    let inward = mesh.orientation() < 0;
+    let triangles = sub
+        .tris
+        .iter()
+        .map(|t| if inward { [t[0], t[2], t[1]] } else { *t })
+        .collect();
+    Ok(Coarse {
+        vertices: sub.vertices,
+        positions,
+        triangles,
+    })
+}
+
+/// Step 2 on the normalized mesh: the simplified mesh, the pose of step 1
+/// (of the mesh's unit positions) and the normalized bounding-box diagonal.
+fn simplify_normalized(
     mesh: &Mesh,
     opts: &Options,
     progress: &mut Progress,
@@ -328,6 +366,3 @@ fn projects_validly(local: &[DVec3], tris: &[[u32; 3]]) -> bool {
     project(&mut projected, None);
     invisible_faces(&projected, tris).is_empty() && covering_degree(&projected, tris).0 == 1
 }
-
-/// Keeps `ProgressiveMesh` reachable for callers of [`simplify_mesh`].
-pub type Hierarchy = ProgressiveMesh;
