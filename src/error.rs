@@ -150,6 +150,31 @@ pub fn err<T>(status: Status, message: impl Into<String>) -> Result<T> {
     Err(Error::new(status, message))
 }
 
+/// Runs `body`, turning a panic inside it into `Status::Panic` with the
+/// panic's message ("internal error (a bug in spherize, please report it):
+/// ..."). The one boundary the C ABI (`ffi::guard`) and the command both use:
+/// a panic never unwinds into the caller. The payload is dropped here; a
+/// payload whose destructor panics aborts (Rust's rule); ours are strings.
+pub fn catch_panic<T>(body: impl FnOnce() -> Result<T>) -> Result<T> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(body)) {
+        Ok(r) => r,
+        Err(payload) => {
+            let what = if let Some(s) = payload.downcast_ref::<&str>() {
+                (*s).to_string()
+            } else if let Some(s) = payload.downcast_ref::<String>() {
+                s.clone()
+            } else {
+                "a panic without a message".to_string()
+            };
+            drop(payload);
+            err(
+                Status::Panic,
+                format!("internal error (a bug in spherize, please report it): {what}"),
+            )
+        }
+    }
+}
+
 /// Bytes per face and per vertex, and a fixed amount, that a call is
 /// estimated to need at its peak (see [`probe_memory`]). Not part of the C API.
 ///

@@ -18,7 +18,7 @@
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int, c_void};
 use std::mem::{offset_of, size_of};
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::panic::catch_unwind;
 use std::ptr;
 
 use glam::DVec3;
@@ -317,27 +317,11 @@ fn set_last_error(message: String) {
 /// Runs `body` inside the panic boundary, stores the message of a failure
 /// in the thread-local last error and returns the status.
 fn guard(body: impl FnOnce() -> Result<()>) -> Status {
-    match catch_unwind(AssertUnwindSafe(body)) {
-        Ok(Ok(())) => Status::Ok,
-        Ok(Err(e)) => {
+    match crate::error::catch_panic(body) {
+        Ok(()) => Status::Ok,
+        Err(e) => {
             set_last_error(e.message);
             e.status
-        }
-        Err(payload) => {
-            let what = if let Some(s) = payload.downcast_ref::<&str>() {
-                (*s).to_string()
-            } else if let Some(s) = payload.downcast_ref::<String>() {
-                s.clone()
-            } else {
-                "a panic without a message".to_string()
-            };
-            // The payload is dropped here, inside no further boundary: a
-            // payload whose destructor panics aborts (Rust's rule); ours are strings.
-            drop(payload);
-            set_last_error(format!(
-                "internal error (a bug in spherize, please report it): {what}"
-            ));
-            Status::Panic
         }
     }
 }

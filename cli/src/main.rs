@@ -169,24 +169,20 @@ impl Failure {
     }
 }
 
-/// The message of a panic inside the library, caught and reported as one line.
-static PANIC_MESSAGE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+/// Where a panic inside the library happened (its message comes with the
+/// error of [`spherize::error::catch_panic`]); the hook only records it, so
+/// that the command prints one line instead of Rust's panic report.
+static PANIC_LOCATION: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     std::panic::set_hook(Box::new(|info| {
-        let text = info
-            .payload()
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| info.payload().downcast_ref::<String>().cloned())
-            .unwrap_or_default();
         let at = info
             .location()
             .map(|l| format!(" at {}:{}", l.file(), l.line()))
             .unwrap_or_default();
-        if let Ok(mut m) = PANIC_MESSAGE.lock() {
-            *m = Some(format!("{}{at}", text.replace('\n', "; ")));
+        if let Ok(mut m) = PANIC_LOCATION.lock() {
+            *m = Some(at);
         }
     }));
     match run(&cli) {
@@ -470,21 +466,17 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     };
     let result = {
         let mut progress = Progress::new(&mut on_progress);
-        // A panic is a bug in the library: report it as one line and exit 5.
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            spherize::spherize_mesh(&mesh, &opts, &mut progress)
-        }))
-        .unwrap_or_else(|_| {
-            let what = PANIC_MESSAGE
-                .lock()
-                .ok()
-                .and_then(|m| m.clone())
-                .unwrap_or_else(|| "unknown".into());
-            Err(spherize::Error::new(
-                Status::Panic,
-                format!("internal error (a bug in spherize, please report it): {what}"),
-            ))
-        })
+        // A panic is a bug in the library: report it as one line and exit 5
+        // (the same boundary as the C ABI's), with where it happened.
+        spherize::error::catch_panic(|| spherize::spherize_mesh(&mesh, &opts, &mut progress))
+            .map_err(|mut e| {
+                if e.status == Status::Panic {
+                    if let Some(at) = PANIC_LOCATION.lock().ok().and_then(|m| m.clone()) {
+                        e.message.push_str(&at);
+                    }
+                }
+                e
+            })
     };
     if let Some(b) = bar.take() {
         b.finish_and_clear();
