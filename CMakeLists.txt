@@ -104,6 +104,28 @@ string(REGEX REPLACE "/$" "" SPHERIZE_PC_TO_PREFIX "${SPHERIZE_PC_TO_PREFIX}")
 configure_file(cmake/spherize.pc.in "${CMAKE_BINARY_DIR}/spherize.pc" @ONLY)
 install(FILES "${CMAKE_BINARY_DIR}/spherize.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 
+# --- The Python package (pip install ./python: scikit-build-core) -------------
+# Only the component spherize_python is installed into the wheel: the shared
+# library as spherize/libspherize.so (wheels hold no symlinks; the binding
+# loads it by path), without its debug information.
+if(SKBUILD)
+    set(_py_lib "${CMAKE_BINARY_DIR}/python/libspherize.so")
+    if(CMAKE_STRIP)
+        set(_strip_cmd ${CMAKE_STRIP} --strip-debug -o "${_py_lib}" "${_stage}/${SPHERIZE_REALNAME}")
+    else()
+        set(_strip_cmd ${CMAKE_COMMAND} -E copy "${_stage}/${SPHERIZE_REALNAME}" "${_py_lib}")
+    endif()
+    add_custom_command(OUTPUT "${_py_lib}"
+        COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_BINARY_DIR}/python"
+        COMMAND ${_strip_cmd}
+        DEPENDS spherize_cargo "${_stage}/${SPHERIZE_REALNAME}"
+        COMMENT "libspherize.so for the Python package"
+        VERBATIM)
+    add_custom_target(spherize_python_lib ALL DEPENDS "${_py_lib}")
+    install(FILES "${_py_lib}" DESTINATION spherize COMPONENT spherize_python EXCLUDE_FROM_ALL
+        PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+endif()
+
 # --- Tests --------------------------------------------------------------------
 if(SPHERIZE_BUILD_TESTS)
     enable_testing()
