@@ -19,6 +19,8 @@ use spherize::{
 use spherize_cli::io::{self, Format, MeshFile, ReadError, ReadOptions};
 use spherize_cli::{json, render, uv};
 
+mod batch;
+
 const EXIT_CODES: &str = "\
 Exit codes:
   0  success: the map is certified one-to-one
@@ -29,7 +31,10 @@ Exit codes:
   6  an output file cannot be written
 
 Without INPUT, spherize maps a built-in twisted starfish and writes input.obj, sphere.obj,
-report.json and render.png into ./spherize-demo/.";
+report.json and render.png into ./spherize-demo/.
+
+A whole collection, in parallel processes, with one summary: spherize batch INPUTS... -o OUTDIR
+(see spherize batch --help).";
 
 /// Maps a closed, genus-0 triangle mesh one-to-one onto the unit sphere.
 ///
@@ -169,6 +174,10 @@ impl Failure {
 static PANIC_MESSAGE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
 
 fn main() -> ExitCode {
+    let mut args = std::env::args_os();
+    if args.nth(1).is_some_and(|a| a == "batch") {
+        return batch::main(args.collect());
+    }
     let cli = Cli::parse();
     std::panic::set_hook(Box::new(|info| {
         let text = info

@@ -1,0 +1,46 @@
+"""`spherize.map_trimesh`: a ``trimesh.Trimesh`` in, its sphere map out as a
+``trimesh.Trimesh`` with the same faces (trimesh is imported only here)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+
+import numpy as np
+
+
+def map_trimesh(mesh, method="curvature", **options):
+    """Maps a ``trimesh.Trimesh`` one-to-one onto the unit sphere.
+
+    Returns a new ``trimesh.Trimesh`` whose vertices are the unit vectors of the
+    map (one per input vertex, same order) and whose faces are the input's
+    faces, unchanged (built with ``process=False``, so nothing is merged or
+    reordered). ``sphere.metadata["spherize_report"]`` holds the run's
+    `spherize.Report` as a dict. ``method`` and ``options`` are those of
+    `spherize.map`.
+
+    The input is used as it is: load files with ``trimesh.load(path,
+    process=False)`` to keep their vertices (trimesh's default processing
+    merges duplicate vertices, which changes the vertex order). An input that
+    is not closed genus 0 raises `spherize.InvalidMeshError` (the library's
+    status and message, naming the face, vertex, edge or genus); other
+    failures raise the other `spherize.SpherizeError` subclasses. A
+    ``trimesh.Scene`` or anything else than a ``Trimesh`` raises ``TypeError``.
+    """
+    import trimesh
+
+    from . import map as _map
+
+    if not isinstance(mesh, trimesh.Trimesh):
+        hint = ""
+        if isinstance(mesh, trimesh.Scene):
+            hint = (
+                " (a Scene of several geometries: pick one from scene.geometry, or load "
+                "with trimesh.load(path, force='mesh'))"
+            )
+        raise TypeError(f"map_trimesh needs a trimesh.Trimesh, got {type(mesh).__name__}{hint}")
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    sphere, report = _map(vertices, faces, method, **options)
+    out = trimesh.Trimesh(vertices=sphere, faces=faces.copy(), process=False, validate=False)
+    out.metadata["spherize_report"] = asdict(report)
+    return out
