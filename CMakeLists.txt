@@ -107,7 +107,7 @@ install(FILES "${CMAKE_BINARY_DIR}/spherize.pc" DESTINATION "${CMAKE_INSTALL_LIB
 # --- The Python package (pip install ./python: scikit-build-core) -------------
 # Only the component spherize_python is installed into the wheel: the shared
 # library as spherize/libspherize.so (wheels hold no symlinks; the binding
-# loads it by path), without its debug information.
+# loads it by path) and the spherize command, without debug information.
 if(SKBUILD)
     set(_py_lib "${CMAKE_BINARY_DIR}/python/libspherize.so")
     if(CMAKE_STRIP)
@@ -124,6 +124,28 @@ if(SKBUILD)
     add_custom_target(spherize_python_lib ALL DEPENDS "${_py_lib}")
     install(FILES "${_py_lib}" DESTINATION spherize COMPONENT spherize_python EXCLUDE_FROM_ALL
         PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+    # The spherize command too (it is also what spherize.batch runs per mesh),
+    # into the environment's bin/.
+    set(_py_cli "${CMAKE_BINARY_DIR}/python/spherize")
+    if(CMAKE_STRIP)
+        set(_strip_cli ${CMAKE_STRIP} --strip-debug -o "${_py_cli}" "${_cargo_out}/spherize")
+    else()
+        set(_strip_cli ${CMAKE_COMMAND} -E copy "${_cargo_out}/spherize" "${_py_cli}")
+    endif()
+    add_custom_target(spherize_python_cli ALL
+        COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${SPHERIZE_CARGO_TARGET_DIR}"
+                ${CARGO_EXECUTABLE} build --release --locked -p spherize-cli --bin spherize
+                --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
+        COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_BINARY_DIR}/python"
+        COMMAND ${_strip_cli}
+        BYPRODUCTS "${_py_cli}"
+        WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+        COMMENT "cargo build --release -p spherize-cli (the spherize command)"
+        USES_TERMINAL
+        VERBATIM)
+    add_dependencies(spherize_python_cli spherize_cargo)
+    install(PROGRAMS "${_py_cli}" DESTINATION "${SKBUILD_SCRIPTS_DIR}"
+        COMPONENT spherize_python EXCLUDE_FROM_ALL)
 endif()
 
 # --- Tests --------------------------------------------------------------------

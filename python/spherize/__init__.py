@@ -48,9 +48,15 @@ from .errors import (
 
 __version__ = "0.1.0"
 
+# trimesh and pymeshlab are imported only when these are called.
+from ._trimesh import map_trimesh  # noqa: E402
+from .meshlab import map_current_mesh as map_meshset  # noqa: E402
+
 # `map` is left out of __all__ so that `from spherize import *` does not shadow the
 # builtin; call it as spherize.map.
 __all__ = [
+    "map_trimesh",
+    "map_meshset",
     "measure",
     "validate",
     "simplify",

@@ -8,6 +8,13 @@ from dataclasses import asdict
 import numpy as np
 
 
+_SEAM_HINT = (
+    " (this Trimesh has texture coordinates: trimesh splits vertices where they differ, "
+    "which opens the surface along the texture seams; load it with "
+    "trimesh.load(path, force='mesh', merge_tex=True) or call mesh.merge_vertices(merge_tex=True))"
+)
+
+
 def map_trimesh(mesh, method="curvature", **options):
     """Maps a ``trimesh.Trimesh`` one-to-one onto the unit sphere.
 
@@ -18,9 +25,10 @@ def map_trimesh(mesh, method="curvature", **options):
     `spherize.Report` as a dict. ``method`` and ``options`` are those of
     `spherize.map`.
 
-    The input is used as it is: load files with ``trimesh.load(path,
-    process=False)`` to keep their vertices (trimesh's default processing
-    merges duplicate vertices, which changes the vertex order). An input that
+    The input is used as it is. trimesh splits a textured mesh's vertices
+    along its texture seams, which opens the surface: load such a file with
+    ``trimesh.load(path, force="mesh", merge_tex=True)`` (the error says so
+    when it happens). An input that
     is not closed genus 0 raises `spherize.InvalidMeshError` (the library's
     status and message, naming the face, vertex, edge or genus); other
     failures raise the other `spherize.SpherizeError` subclasses. A
@@ -40,7 +48,14 @@ def map_trimesh(mesh, method="curvature", **options):
         raise TypeError(f"map_trimesh needs a trimesh.Trimesh, got {type(mesh).__name__}{hint}")
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64)
-    sphere, report = _map(vertices, faces, method, **options)
+    from .errors import InvalidMeshError, Status
+
+    try:
+        sphere, report = _map(vertices, faces, method, **options)
+    except InvalidMeshError as e:
+        if e.status == Status.OPEN_BOUNDARY and getattr(mesh.visual, "uv", None) is not None:
+            raise InvalidMeshError(e.status, e.message + _SEAM_HINT) from None
+        raise
     out = trimesh.Trimesh(vertices=sphere, faces=faces.copy(), process=False, validate=False)
     out.metadata["spherize_report"] = asdict(report)
     return out
