@@ -125,6 +125,35 @@ section_blender() {
     bash "$ROOT/blender/run_tests.sh"
 }
 
+# ---------------------------------------------------------------------------
+# 6. A C program linked against target/release after a plain
+#    `cargo build --release` (the README's copy-paste): it must start (the
+#    SONAME link libspherize.so.0 that build.rs puts beside the library).
+
+section_plain_cargo() {
+    local out="$BUILD_DIR/plain-cargo"
+    mkdir -p "$out" &&
+        cargo build --release --locked --lib -j "$JOBS" &&
+        cc -std=c99 -Wall -Wextra -Werror -pedantic tests/cmake_consumer/consumer.c -I include \
+            -L target/release -lspherize -lm -o "$out/consumer" &&
+        readelf -d "$out/consumer" | grep -q 'NEEDED.*\[libspherize\.so\.0\]' &&
+        echo "with LD_LIBRARY_PATH=target/release:" &&
+        LD_LIBRARY_PATH="$ROOT/target/release" "$out/consumer" &&
+        cc -std=c99 tests/cmake_consumer/consumer.c -I include -L target/release -lspherize -lm \
+            -Wl,-rpath,"$ROOT/target/release" -o "$out/consumer_rpath" &&
+        echo "with -Wl,-rpath,target/release:" &&
+        env -u LD_LIBRARY_PATH "$out/consumer_rpath"
+}
+
+# ---------------------------------------------------------------------------
+# 7. The Python package as users get it: pip wheel, a fresh venv with no
+#    SPHERIZE_LIBRARY, then trimesh, pymeshlab and dask.distributed (from PyPI
+#    when missing) against the installed wheel.
+
+section_python_package() {
+    SPHERIZE_BUILD_DIR="$BUILD_DIR" bash "$ROOT/python/package_tests.sh"
+}
+
 # Later sections go here, each as a section_<name> function, and get a
 # run_section line below.
 
@@ -133,6 +162,8 @@ run_section cargo "2. cargo test --workspace ($CARGO_PROFILE)"
 run_section cmake "3. CMake build, install and ctest ($BUILD_DIR)"
 run_section python "4. Python binding (pytest)"
 run_section blender "5. Blender add-on (headless Blender)"
+run_section plain_cargo "6. C program linked against a plain cargo build (target/release)"
+run_section python_package "7. Python package: wheel, fresh venv, trimesh, pymeshlab, Dask"
 
 banner "summary"
 for s in "${PASSED[@]}"; do echo "passed: $s"; done

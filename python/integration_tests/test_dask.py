@@ -113,17 +113,23 @@ def test_batch_on_dask_survives_a_killed_worker(tmp_path):
     assert [t["status"] for t in table] == [r["status"] for r in rows]
     with open(out / "summary.json") as fh:
         assert json.load(fh)["counts"] == summary["counts"]
-    cmd_out = tmp_path / "cmd"
+    # The command on the same OUTDIR finds every output complete and valid
+    # (it re-reads and certifies them) and writes the same summary.
     subprocess.run(
-        [spherize.batch.command(), "batch", *map(str, paths), "-o", str(cmd_out), "-j", "2", "-q"],
+        [spherize.batch.command(), "batch", *map(str, paths), "-o", str(out), "-j", "2", "-q"],
         check=True,
     )
-    with open(cmd_out / "summary.csv") as fh:
+    with open(out / "summary.csv") as fh:
         cmd_table = list(csv.DictReader(fh))
     assert list(cmd_table[0].keys()) == list(table[0].keys())
-    assert [(t["file"], t["status"], t["vertices"], t["faces"]) for t in cmd_table] == [
-        (t["file"], t["status"], t["vertices"], t["faces"]) for t in table
-    ]
+    def cells(t):
+        nums = ("vertices", "faces", "time", "angle_distortion_mean", "area_distortion")
+        return (t["file"], t["status"], t["output"]) + tuple(
+            float(t[k]) if t[k] else None for k in nums
+        )
+
+    assert [cells(t) for t in cmd_table] == [cells(t) for t in table]
+    assert all(t["resumed"] == "true" for t in cmd_table if t["status"] == "ok")
 
     # Resumed: a second run on a local pool maps nothing again.
     again = spherize.batch.run(paths, out, jobs=2)
