@@ -6,6 +6,9 @@
 #     cmake -S . -B build && cmake --build build && ctest --test-dir build
 #     cmake --install build --prefix /usr/local
 #
+# Vendored: add_subdirectory(spherize) or FetchContent_MakeAvailable(spherize)
+# gives the same targets (tests/cmake_subdir_consumer, tests/cmake_fetch_consumer).
+#
 # Only cargo touches the network-free Rust build (Cargo.lock is used as is:
 # --locked); nothing else is downloaded.
 cmake_minimum_required(VERSION 3.25)
@@ -22,8 +25,12 @@ project(spherize VERSION ${CMAKE_MATCH_1} LANGUAGES C CXX
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-option(SPHERIZE_BUILD_TESTS "Build the consumer tests (and cpp_tests/ when present)" ON)
-set(SPHERIZE_CARGO_TARGET_DIR "${CMAKE_BINARY_DIR}/cargo" CACHE PATH
+# Vendored (add_subdirectory or FetchContent), spherize gives the same
+# imported targets, spherize::spherize and spherize::spherize_static, and by
+# default neither builds its tests nor adds its files to the parent's install.
+option(SPHERIZE_BUILD_TESTS "Build the consumer tests (and cpp_tests/ when present)" ${PROJECT_IS_TOP_LEVEL})
+option(SPHERIZE_INSTALL "Add spherize's install rules (headers, libraries, CMake package, pkg-config)" ${PROJECT_IS_TOP_LEVEL})
+set(SPHERIZE_CARGO_TARGET_DIR "${PROJECT_BINARY_DIR}/cargo" CACHE PATH
     "CARGO_TARGET_DIR of the cargo build that CMake runs")
 
 find_program(CARGO_EXECUTABLE cargo HINTS "$ENV{CARGO_HOME}/bin" "$ENV{HOME}/.cargo/bin" REQUIRED)
@@ -34,13 +41,13 @@ endif()
 
 # --- The Rust build -----------------------------------------------------------
 # cargo decides what is out of date, so the target always runs it (a no-op
-# when nothing changed). The libraries are then staged in ${CMAKE_BINARY_DIR}/lib
+# when nothing changed). The libraries are then staged in ${PROJECT_BINARY_DIR}/lib
 # with the SONAME symlink chain, as they will be installed:
 #   libspherize.so -> libspherize.so.MAJOR -> libspherize.so.MAJOR.MINOR.PATCH
 set(SPHERIZE_SONAME "libspherize.so.${PROJECT_VERSION_MAJOR}")
 set(SPHERIZE_REALNAME "libspherize.so.${PROJECT_VERSION}")
 set(_cargo_out "${SPHERIZE_CARGO_TARGET_DIR}/release")
-set(_stage "${CMAKE_BINARY_DIR}/lib")
+set(_stage "${PROJECT_BINARY_DIR}/lib")
 add_custom_target(spherize_cargo ALL
     COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${SPHERIZE_CARGO_TARGET_DIR}"
             ${CARGO_EXECUTABLE} build --release --locked --lib -p spherize
@@ -77,46 +84,48 @@ set_target_properties(spherize::spherize_static PROPERTIES
 add_dependencies(spherize::spherize_static spherize_cargo)
 
 # --- Install ------------------------------------------------------------------
-install(FILES include/spherize.h DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
-install(FILES "${_stage}/${SPHERIZE_REALNAME}" DESTINATION "${CMAKE_INSTALL_LIBDIR}"
-    PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
-# The symlinks are installed as symlinks.
-install(FILES "${_stage}/${SPHERIZE_SONAME}" "${_stage}/libspherize.so" "${_stage}/libspherize.a"
-    DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+if(SPHERIZE_INSTALL)
+    install(FILES include/spherize.h DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+    install(FILES "${_stage}/${SPHERIZE_REALNAME}" DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+        PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+    # The symlinks are installed as symlinks.
+    install(FILES "${_stage}/${SPHERIZE_SONAME}" "${_stage}/libspherize.so" "${_stage}/libspherize.a"
+        DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 
-set(SPHERIZE_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/spherize")
-configure_package_config_file(cmake/spherizeConfig.cmake.in
-    "${CMAKE_BINARY_DIR}/spherizeConfig.cmake"
-    INSTALL_DESTINATION "${SPHERIZE_CMAKE_DIR}"
-    PATH_VARS CMAKE_INSTALL_LIBDIR CMAKE_INSTALL_INCLUDEDIR)
-# The SONAME carries the major version: so does compatibility.
-write_basic_package_version_file("${CMAKE_BINARY_DIR}/spherizeConfigVersion.cmake"
-    VERSION ${PROJECT_VERSION}
-    COMPATIBILITY SameMajorVersion)
-install(FILES "${CMAKE_BINARY_DIR}/spherizeConfig.cmake" "${CMAKE_BINARY_DIR}/spherizeConfigVersion.cmake"
-    DESTINATION "${SPHERIZE_CMAKE_DIR}")
+    set(SPHERIZE_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/spherize")
+    configure_package_config_file(cmake/spherizeConfig.cmake.in
+        "${PROJECT_BINARY_DIR}/spherizeConfig.cmake"
+        INSTALL_DESTINATION "${SPHERIZE_CMAKE_DIR}"
+        PATH_VARS CMAKE_INSTALL_LIBDIR CMAKE_INSTALL_INCLUDEDIR)
+    # The SONAME carries the major version: so does compatibility.
+    write_basic_package_version_file("${PROJECT_BINARY_DIR}/spherizeConfigVersion.cmake"
+        VERSION ${PROJECT_VERSION}
+        COMPATIBILITY SameMajorVersion)
+    install(FILES "${PROJECT_BINARY_DIR}/spherizeConfig.cmake" "${PROJECT_BINARY_DIR}/spherizeConfigVersion.cmake"
+        DESTINATION "${SPHERIZE_CMAKE_DIR}")
 
-list(JOIN SPHERIZE_STATIC_DEPS " -l" _static_deps)
-set(SPHERIZE_PC_LIBS_PRIVATE "-l${_static_deps}")
-# From <prefix>/<libdir>/pkgconfig back to <prefix>, so the .pc file is relocatable.
-file(RELATIVE_PATH SPHERIZE_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
-string(REGEX REPLACE "/$" "" SPHERIZE_PC_TO_PREFIX "${SPHERIZE_PC_TO_PREFIX}")
-configure_file(cmake/spherize.pc.in "${CMAKE_BINARY_DIR}/spherize.pc" @ONLY)
-install(FILES "${CMAKE_BINARY_DIR}/spherize.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+    list(JOIN SPHERIZE_STATIC_DEPS " -l" _static_deps)
+    set(SPHERIZE_PC_LIBS_PRIVATE "-l${_static_deps}")
+    # From <prefix>/<libdir>/pkgconfig back to <prefix>, so the .pc file is relocatable.
+    file(RELATIVE_PATH SPHERIZE_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
+    string(REGEX REPLACE "/$" "" SPHERIZE_PC_TO_PREFIX "${SPHERIZE_PC_TO_PREFIX}")
+    configure_file(cmake/spherize.pc.in "${PROJECT_BINARY_DIR}/spherize.pc" @ONLY)
+    install(FILES "${PROJECT_BINARY_DIR}/spherize.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+endif()
 
 # --- The Python package (pip install ./python: scikit-build-core) -------------
 # Only the component spherize_python is installed into the wheel: the shared
 # library as spherize/libspherize.so (wheels hold no symlinks; the binding
 # loads it by path) and the spherize command, without debug information.
 if(SKBUILD)
-    set(_py_lib "${CMAKE_BINARY_DIR}/python/libspherize.so")
+    set(_py_lib "${PROJECT_BINARY_DIR}/python/libspherize.so")
     if(CMAKE_STRIP)
         set(_strip_cmd ${CMAKE_STRIP} --strip-debug -o "${_py_lib}" "${_stage}/${SPHERIZE_REALNAME}")
     else()
         set(_strip_cmd ${CMAKE_COMMAND} -E copy "${_stage}/${SPHERIZE_REALNAME}" "${_py_lib}")
     endif()
     add_custom_command(OUTPUT "${_py_lib}"
-        COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_BINARY_DIR}/python"
+        COMMAND ${CMAKE_COMMAND} -E make_directory "${PROJECT_BINARY_DIR}/python"
         COMMAND ${_strip_cmd}
         DEPENDS spherize_cargo "${_stage}/${SPHERIZE_REALNAME}"
         COMMENT "libspherize.so for the Python package"
@@ -126,7 +135,7 @@ if(SKBUILD)
         PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
     # The spherize command too (it is also what spherize.batch runs per mesh),
     # into the environment's bin/.
-    set(_py_cli "${CMAKE_BINARY_DIR}/python/spherize")
+    set(_py_cli "${PROJECT_BINARY_DIR}/python/spherize")
     if(CMAKE_STRIP)
         set(_strip_cli ${CMAKE_STRIP} --strip-debug -o "${_py_cli}" "${_cargo_out}/spherize")
     else()
@@ -136,7 +145,7 @@ if(SKBUILD)
         COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${SPHERIZE_CARGO_TARGET_DIR}"
                 ${CARGO_EXECUTABLE} build --release --locked -p spherize-cli --bin spherize
                 --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
-        COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_BINARY_DIR}/python"
+        COMMAND ${CMAKE_COMMAND} -E make_directory "${PROJECT_BINARY_DIR}/python"
         COMMAND ${_strip_cli}
         BYPRODUCTS "${_py_cli}"
         WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
@@ -151,6 +160,9 @@ endif()
 # --- Tests --------------------------------------------------------------------
 if(SPHERIZE_BUILD_TESTS)
     enable_testing()
+    if(NOT SPHERIZE_INSTALL)
+        message(FATAL_ERROR "SPHERIZE_BUILD_TESTS needs SPHERIZE_INSTALL (the consumer tests install first)")
+    endif()
     include(cmake/ConsumerTests.cmake)
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cpp_tests/CMakeLists.txt")
         add_subdirectory(cpp_tests)
