@@ -9,8 +9,8 @@
 #   cmake_fetch_consumer     a separate project: FetchContent_MakeAvailable(spherize) of a
 #                            clone of this repository at HEAD (SPHERIZE_TEST_FETCH_CLONE=ON),
 #                            by default of this source tree (FETCHCONTENT_SOURCE_DIR_SPHERIZE)
-# The vendored consumers share this build's cargo target folder, so cargo has nothing
-# to rebuild for them (a clone at another path would rebuild the crate: about 1.5 min).
+# The vendored consumers of this tree share this build's cargo target folder, so cargo
+# has nothing to rebuild for them; the clone builds in a cargo folder of its own (minutes).
 set(SPHERIZE_TEST_PREFIX "${PROJECT_BINARY_DIR}/test-prefix")
 set(_consumer_src "${CMAKE_CURRENT_SOURCE_DIR}/tests/cmake_consumer")
 
@@ -75,9 +75,13 @@ if(SPHERIZE_TEST_FETCH_CLONE)
     execute_process(COMMAND "${GIT_EXECUTABLE}" rev-parse HEAD
         WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
         OUTPUT_VARIABLE _head OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
-    set(_fetch_source "-DSPHERIZE_GIT_TAG=${_head}")
+    # Its own cargo folder: a crate built from another path must not replace
+    # this build's libspherize.so.
+    set(_fetch_source "-DSPHERIZE_GIT_TAG=${_head}"
+        "-DSPHERIZE_CARGO_TARGET_DIR=${PROJECT_BINARY_DIR}/cmake_fetch_consumer/cargo")
 else()
-    set(_fetch_source "-DFETCHCONTENT_SOURCE_DIR_SPHERIZE=${CMAKE_CURRENT_SOURCE_DIR}")
+    set(_fetch_source "-DFETCHCONTENT_SOURCE_DIR_SPHERIZE=${CMAKE_CURRENT_SOURCE_DIR}"
+        "-DSPHERIZE_CARGO_TARGET_DIR=${SPHERIZE_CARGO_TARGET_DIR}")
 endif()
 add_test(NAME cmake_fetch_consumer
     COMMAND ${CMAKE_CTEST_COMMAND}
@@ -87,7 +91,6 @@ add_test(NAME cmake_fetch_consumer
         --build-noclean
         --build-options
             "-DSPHERIZE_GIT_REPOSITORY=${CMAKE_CURRENT_SOURCE_DIR}"
-            "${_fetch_source}"
-            "-DSPHERIZE_CARGO_TARGET_DIR=${SPHERIZE_CARGO_TARGET_DIR}"
+            ${_fetch_source}
             "-DCMAKE_BUILD_TYPE=Release"
         --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
