@@ -11,9 +11,10 @@
 //!   even a child process that crashes, is a row of the summary, and the
 //!   batch goes on.
 //! - Resume: an input whose sphere and report are already in OUTDIR, with
-//!   the same options, the report saying ok, and the sphere file read back
-//!   and certified one-to-one on the input's faces, is not mapped again (its
-//!   row says `resumed`). `--force` maps everything again.
+//!   the same options and the same input contents (a hash kept in the
+//!   report), the report saying ok, and the sphere file read back and
+//!   certified one-to-one on the input's faces, is not mapped again (its row
+//!   says `resumed`). `--force` maps everything again.
 //! - OUTDIR/summary.csv and OUTDIR/summary.json: one row per input (file,
 //!   status, message, vertices, faces, time, distortion figures, output).
 //!   `time` is the wall time of the process that mapped it (reading, map,
@@ -341,6 +342,7 @@ fn completed(job: &Job, opts: &Options, weld: bool) -> Option<Value> {
     let report: Value = serde_json::from_str(&text).ok()?;
     if report["ok"] != json!(true)
         || comparable_options(&report["options"]) != comparable_options(&sj::options_json(opts))
+        || report["batch_input_fnv1a64"].as_str() != fingerprint(&job.input).as_deref()
     {
         return None;
     }
@@ -363,6 +365,18 @@ fn completed(job: &Job, opts: &Options, weld: bool) -> Option<Value> {
     spherize::certify::check(&sphere.positions, &mesh.outward_triangles())
         .is_valid()
         .then_some(report)
+}
+
+/// FNV-1a (64 bits) of a file's bytes, as 16 hex digits: resume maps an
+/// input again when its contents changed since its outputs were written.
+fn fingerprint(path: &Path) -> Option<String> {
+    let bytes = fs::read(path).ok()?;
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    Some(format!("{h:016x}"))
 }
 
 /// A temporary name beside `path`, unique to this process.
@@ -398,6 +412,8 @@ fn map_one(exe: &Path, job: &Job, args: &[String]) -> Value {
     }
     let tmp_sphere = temp_name(&job.sphere);
     let tmp_report = temp_name(&job.report);
+    // Taken before the map: a file changed during it is mapped again next time.
+    let input_fingerprint = fingerprint(&job.input);
     let start = Instant::now();
     let out = Command::new(exe)
         .arg(&job.input)
@@ -471,6 +487,7 @@ fn map_one(exe: &Path, job: &Job, args: &[String]) -> Value {
     report["outputs"]["mesh"] = json!(job.sphere.display().to_string());
     // The time of the whole process (read, map, write), kept for a resumed row.
     report["batch_time"] = json!(time);
+    report["batch_input_fnv1a64"] = json!(input_fingerprint);
     let text = serde_json::to_string_pretty(&report).expect("a JSON value serializes") + "\n";
     let moved = fs::rename(&tmp_sphere, &job.sphere)
         .and_then(|_| fs::write(&tmp_report, text))

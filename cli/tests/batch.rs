@@ -209,6 +209,27 @@ fn resume_skips_complete_outputs_and_redoes_broken_ones() {
     common::assert_code(&o, 0, "fourth run");
     let fourth = rows(&summary(&dir.join("out")));
     assert!(fourth.iter().all(|r| r["resumed"] == true), "{fourth:#?}");
+    // An input whose contents changed (same faces, moved vertices) is mapped again.
+    let (p2, t2) = common::small_mesh();
+    let moved: Vec<_> = p2.iter().map(|v| *v * 2.0 + glam::DVec3::X).collect();
+    fs::write(dir.join("b.off"), common::off(&moved, &t2)).unwrap();
+    let o = common::run(
+        dir,
+        &[
+            "batch",
+            "a.off",
+            "b.off",
+            "c.off",
+            "-o",
+            "out",
+            "--energy",
+            "conformal",
+        ],
+    );
+    common::assert_code(&o, 0, "changed input");
+    let fifth = rows(&summary(&dir.join("out")));
+    assert_eq!(by_name(&fifth, "a.off")["resumed"], true);
+    assert_eq!(by_name(&fifth, "b.off")["resumed"], false, "b.off changed");
     // --force maps again.
     let o = common::run(
         dir,
