@@ -2,7 +2,8 @@
 # The Python package as a user gets it, tested for real:
 #
 #   1. `pip wheel ./python` (scikit-build-core driving the repository's CMake,
-#      which runs cargo; the cargo cache in target/ is reused);
+#      which runs cargo; its cargo folder is kept in the work folder, so a warm
+#      run rebuilds nothing);
 #   2. a FRESH virtual environment, the wheel installed into it, then with no
 #      SPHERIZE_LIBRARY: import spherize, map a mesh, run the installed command;
 #   3. a virtual environment with the real trimesh, pymeshlab, dask.distributed
@@ -46,8 +47,11 @@ fi
 rm -rf "$work/dist"
 say "pip wheel ./python"
 start=$(date +%s)
+# The wheel's cargo builds in a folder of its own, kept between runs: target/ is
+# rebuilt by the other sections with other profile settings (debug assertions),
+# which would make every wheel build recompile the crate and the command.
 (cd "$repo" && "${clean_env[@]}" "$work/build-env/bin/python" -m pip wheel -q --no-deps ./python \
-    -w "$work/dist" -C "cmake.define.SPHERIZE_CARGO_TARGET_DIR=$repo/target")
+    -w "$work/dist" -C "cmake.define.SPHERIZE_CARGO_TARGET_DIR=$work/cargo")
 wheel="$(ls "$work"/dist/spherize-*.whl)"
 say "built $(basename "$wheel") ($(du -k "$wheel" | cut -f1) KiB) in $(($(date +%s) - start)) s"
 
