@@ -21,7 +21,7 @@
 //!   certificate, writing); a resumed row keeps the time of its first run.
 //! - One progress bar for the whole batch (on a terminal).
 //! - Exit 0 when the batch ran, whatever failed in it; with
-//!   `--fail-on-error`, exit 7 when any input failed.
+//!   `--fail-on-error`, exit 8 when any input failed.
 
 use std::collections::{HashMap, VecDeque};
 use std::ffi::OsString;
@@ -49,7 +49,7 @@ Statuses in the summary:
   crashed     the process mapping it died (a signal) or exited unexpectedly
 
 Exit codes: 0 the batch ran (whatever failed in it); 2 usage error or no mesh file in INPUTS;
-6 OUTDIR or the summary cannot be written; 7 with --fail-on-error, when any input failed.";
+6 OUTDIR or the summary cannot be written; 8 with --fail-on-error, when any input failed.";
 
 /// Maps every mesh of a collection in parallel processes and writes one summary.
 #[derive(Parser, Debug)]
@@ -67,7 +67,7 @@ struct BatchCli {
     #[arg(short, long, value_name = "N")]
     jobs: Option<usize>,
 
-    /// Exit with code 7 when any input failed (by default a failed input is only a row)
+    /// Exit with code 8 when any input failed (by default a failed input is only a row)
     #[arg(long)]
     fail_on_error: bool,
 
@@ -454,6 +454,8 @@ fn map_one(exe: &Path, job: &Job, args: &[String]) -> Value {
         Some(3) => Some("unreadable"),
         Some(4) => Some("invalid"),
         Some(5) | Some(6) => Some("failed"),
+        // The single-file command's "out of memory" (cli/README.md).
+        Some(7) => Some("out of memory"),
         _ => Some("crashed"),
     };
     if let Some(s) = status {
@@ -523,7 +525,14 @@ fn write_summary(outdir: &Path, rows: &[Value], opts: &Options) -> Result<(), St
         csv += &(fields.join(",") + "\n");
     }
     let mut counts = serde_json::Map::new();
-    for s in ["ok", "unreadable", "invalid", "failed", "crashed"] {
+    for s in [
+        "ok",
+        "unreadable",
+        "invalid",
+        "failed",
+        "out of memory",
+        "crashed",
+    ] {
         let n = rows.iter().filter(|r| r["status"] == json!(s)).count();
         counts.insert(s.into(), json!(n));
     }
@@ -660,7 +669,7 @@ fn run(cli: &BatchCli) -> Result<u8, (u8, String)> {
         }
     }
     Ok(if cli.fail_on_error && failed > 0 {
-        7
+        8
     } else {
         0
     })

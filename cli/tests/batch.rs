@@ -98,9 +98,9 @@ fn failures_are_rows_and_the_batch_goes_on() {
     assert_eq!(lines.len(), 7);
     assert!(lines[0].starts_with("file,status,message,vertices,faces,time,"));
 
-    // --fail-on-error: the same batch exits 7.
+    // --fail-on-error: the same batch exits 8.
     let o = common::run(dir, &["batch", "in", "-o", "out", "--fail-on-error"]);
-    common::assert_code(&o, 7, "--fail-on-error with failed inputs");
+    common::assert_code(&o, 8, "--fail-on-error with failed inputs");
     // Only the valid inputs: exit 0 even with --fail-on-error.
     let o = common::run(
         dir,

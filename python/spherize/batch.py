@@ -52,7 +52,7 @@ COLUMNS = [
     "output",
     "resumed",
 ]
-STATUSES = ["ok", "unreadable", "invalid", "failed", "crashed"]
+STATUSES = ["ok", "unreadable", "invalid", "failed", "out of memory", "crashed"]
 MESH_EXTENSIONS = {".obj", ".off", ".ply", ".stl"}
 
 PathLike = Union[str, os.PathLike]
