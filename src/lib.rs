@@ -12,6 +12,7 @@ pub mod options;
 pub mod predicates;
 pub mod progress;
 pub mod progressive;
+pub mod random;
 pub mod report;
 pub mod shapes;
 
