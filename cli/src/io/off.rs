@@ -91,7 +91,28 @@ pub(super) fn parse_off(text: &str) -> Result<MeshFile, ParseFault> {
     let nf = next_count("face count")?;
     let coords = if homogeneous { 4 } else { 3 };
 
-    let mut positions = Vec::with_capacity(nv.min(1 << 24));
+    // Every vertex and every face takes a line of its own: refuse at once a
+    // header that announces more than the file holds, before allocating
+    // (with the message the reading would end with).
+    let (remaining, end_line) = lines
+        .clone()
+        .fold((0usize, count_line), |(n, _), (l, _)| (n + 1, l));
+    if nv > remaining {
+        return fault(
+            end_line,
+            format!("the header announces {nv} vertices but the file ends after {remaining}"),
+        );
+    }
+    if nf > remaining - nv {
+        return fault(
+            end_line,
+            format!(
+                "the header announces {nf} faces but the file ends after {}",
+                remaining - nv
+            ),
+        );
+    }
+    let mut positions = Vec::with_capacity(nv);
     let mut last_line = count_line;
     for v in 0..nv {
         let Some((line_no, content)) = lines.next() else {
@@ -122,7 +143,7 @@ pub(super) fn parse_off(text: &str) -> Result<MeshFile, ParseFault> {
         }
         positions.push(p);
     }
-    let mut triangles = Vec::with_capacity(nf.min(1 << 24));
+    let mut triangles = Vec::with_capacity(nf);
     let mut polygons = 0;
     let mut corners: Vec<u32> = Vec::new();
     for f in 0..nf {

@@ -23,14 +23,14 @@ pub(super) fn parse_stl(mut data: Vec<u8>) -> Result<MeshFile, ParseFault> {
             let mut cursor = Cursor::new(data);
             let reader = stl_io::create_stl_reader(&mut cursor).map_err(|e| ParseFault {
                 line: None,
-                message: format!("binary STL: {e}"),
+                message: format!("byte 0: binary STL: {e}"),
             })?;
             let mut positions = Vec::new();
             let mut triangles = Vec::new();
             for (f, t) in reader.enumerate() {
                 let t = t.map_err(|e| ParseFault {
                     line: None,
-                    message: format!("binary STL, triangle {f}: {e}"),
+                    message: format!("byte {}: binary STL, triangle {f}: {e}", 84 + 50 * f),
                 })?;
                 let base = positions.len() as u32;
                 for v in t.vertices {
@@ -46,9 +46,18 @@ pub(super) fn parse_stl(mut data: Vec<u8>) -> Result<MeshFile, ParseFault> {
                 polygons: 0,
             })
         }
-        _ if looks_ascii => parse_stl_ascii(&String::from_utf8_lossy(&data)),
+        // ASCII STL has no NUL byte; a binary file whose header starts with
+        // "solid" nearly always has one (in the counts, normals or attributes).
+        _ if looks_ascii && !(binary_size.is_some() && data.contains(&0)) => {
+            parse_stl_ascii(&String::from_utf8_lossy(&data))
+        }
         Some((count, size)) => fault_anywhere(format!(
-            "not an ASCII STL (no \"solid\" at the start), and as binary STL its header announces {count} triangles ({size} bytes) but the file has {} bytes",
+            "byte 80: {}as binary STL, the triangle count (bytes 80-83) announces {count} triangles ({size} bytes) but the file has {} bytes",
+            if looks_ascii {
+                "the file starts with \"solid\" but has NUL bytes, so it is not ASCII STL; "
+            } else {
+                "not an ASCII STL (no \"solid\" at the start); "
+            },
             data.len()
         )),
         None => fault_anywhere(format!(
