@@ -711,3 +711,45 @@ fn mutated_files_through_the_binary_exit_0_3_or_4() {
         codes[4]
     );
 }
+
+/// Inputs the fuzzer found, each refused with a located message now.
+#[test]
+fn regressions_found_by_the_fuzzer() {
+    let (p, t) = small_mesh();
+    let ascii = ply_ascii(&p, &t);
+    let mut no_format = ascii.clone();
+    // delete line 2 ("format ascii 1.0")
+    no_format.drain(4..21);
+    let mut not_utf8 = ascii.clone();
+    not_utf8.splice(74..74, [66, 208, 19, 33, 203]);
+    let mut data_not_utf8 = ascii.clone();
+    let at = ascii.len() / 2;
+    data_not_utf8[at] ^= 0x80;
+    let mut le = ply_binary(&p, &t, true, false);
+    let end = le.windows(11).position(|w| w == b"end_header\n").unwrap() + 10;
+    le.splice(end..end, [72, 243, 213, 29, 106]);
+    let mut stl = stl_binary(&p, &t);
+    stl.pop();
+    for (name, bytes, expected) in [
+        ("no-format.ply", no_format, ":"),
+        ("header.ply", not_utf8, "not UTF-8"),
+        ("data.ply", data_not_utf8, "not UTF-8"),
+        ("le.ply", le, "not UTF-8"),
+        (
+            "cut.stl",
+            stl,
+            "byte 80: the file starts with \"solid\" but has NUL bytes",
+        ),
+    ] {
+        let format = Format::from_path(std::path::Path::new(name)).unwrap();
+        let (line, message) = parse(format, &bytes).expect_err(name);
+        assert!(
+            message.contains(expected) || expected == ":",
+            "{name}: {message}"
+        );
+        assert!(
+            line.is_some_and(|l| l > 0) || message.starts_with("byte "),
+            "{name}: {line:?} {message}"
+        );
+    }
+}

@@ -106,8 +106,10 @@ fn ply_fault(e: ply_rs_bw::parser::ParseError, element: &str, position: Position
         format!("PLY element {element:?}: {message}")
     };
     match position {
-        Position::Line => ParseFault {
-            line: e.line(),
+        Position::Line(reached) => ParseFault {
+            // The crate names no line for some errors ("No format line
+            // found"): then the line it had reached.
+            line: e.line().or(Some(reached.max(1))),
             message,
         },
         Position::Byte(offset) => ParseFault {
@@ -120,7 +122,8 @@ fn ply_fault(e: ply_rs_bw::parser::ParseError, element: &str, position: Position
 /// Where [`ply_fault`] says an error is.
 #[derive(Clone, Copy)]
 enum Position {
-    Line,
+    /// A line; the one the reader had reached, for errors that name none.
+    Line(usize),
     Byte(u64),
 }
 
@@ -214,7 +217,7 @@ pub(super) fn parse_ply(data: &[u8]) -> Result<MeshFile, ParseFault> {
     let vertex_parser = Parser::<access::Vertex>::new();
     let header = vertex_parser
         .read_header(&mut reader)
-        .map_err(|e| ply_fault(e, "", Position::Line))?;
+        .map_err(|e| ply_fault(e, "", Position::Line(reader.line())))?;
     let (binary, kind) = match header.encoding {
         Encoding::Ascii => (false, "PLY ASCII"),
         Encoding::BinaryLittleEndian => (true, "PLY binary little-endian"),
@@ -273,7 +276,7 @@ pub(super) fn parse_ply(data: &[u8]) -> Result<MeshFile, ParseFault> {
             if binary {
                 Position::Byte(r.get_ref().position())
             } else {
-                Position::Line
+                Position::Line(r.line())
             }
         };
         match element.name.as_str() {
