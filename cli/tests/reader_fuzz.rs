@@ -13,7 +13,9 @@
 //! binary for the exit codes (3 or 4, or 0 with a certified map).
 //!
 //! `SPHERIZE_FUZZ_CASES=N` sets the mutations per (mesh, encoding) of the
-//! in-process test (default 4), `SPHERIZE_FUZZ_SEED=S` its seed.
+//! in-process test (default 4), `SPHERIZE_FUZZ_SEED=S` its seed,
+//! `SPHERIZE_FUZZ_ONLY="valid/spot.obj as off"` keeps one source (to rerun a
+//! failure: the cases are numbered per source).
 
 mod common;
 
@@ -388,7 +390,15 @@ fn check_case(src: &Source, bytes: Vec<u8>, tally: &mut Tally) -> Result<(), Str
 /// longer than `limit` counts as a hang.
 fn campaign(cases: usize, seed: u64, limit: Duration) -> Tally {
     let sources = sources();
+    // SPHERIZE_FUZZ_ONLY="valid/spot.obj as off": only that source (to rerun
+    // a failure; the case numbers and mutations stay the same).
+    let only = std::env::var("SPHERIZE_FUZZ_ONLY").ok();
+    let keep: Vec<bool> = sources
+        .iter()
+        .map(|s| only.as_ref().is_none_or(|o| &s.name == o))
+        .collect();
     let jobs: Vec<(usize, u64)> = (0..sources.len())
+        .filter(|&s| keep[s])
         .flat_map(|s| (0..cases as u64).map(move |k| (s, k)))
         .collect();
     let next = Mutex::new(0usize);
@@ -457,7 +467,7 @@ fn campaign(cases: usize, seed: u64, limit: Duration) -> Tally {
     });
     eprintln!(
         "{} sources x {cases} mutations (seed {seed}) in {:.1} s: {} refused with a located message, {} read ({} valid, {} of them mapped and certified)",
-        sources.len(),
+        keep.iter().filter(|&&k| k).count(),
         t0.elapsed().as_secs_f64(),
         total.refused,
         total.read,
