@@ -53,6 +53,9 @@ pub mod normalize;
 pub mod optimize;
 #[doc(hidden)]
 pub mod progressive;
+/// Random meshes and corruptions of the campaigns (`tests/campaign.rs`).
+#[doc(hidden)]
+pub mod random;
 #[doc(hidden)]
 pub mod reinsert;
 #[doc(hidden)]
