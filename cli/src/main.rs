@@ -317,12 +317,69 @@ fn fail_with_report(
     failure
 }
 
+/// The command on one mesh: resolve the input and the outputs, validate,
+/// map with progress, write the outputs and the report, print the summary.
 fn run(cli: &Cli) -> Result<(), Failure> {
     let opts = options(cli)?;
-    let t_read = Instant::now();
+    let input = resolve_input(cli)?;
+    let base = json!({
+        "spherize_version": env!("CARGO_PKG_VERSION"),
+        "input": {
+            "file": input.name,
+            "kind": input.file.kind,
+            "vertices": input.file.positions.len(),
+            "faces": input.file.triangles.len(),
+            "welded_vertices": input.file.welded,
+            "polygons_triangulated": input.file.polygons,
+        },
+        "options": json::options_json(&opts),
+    });
+    let report = input.outputs.report.as_deref();
+    let (mesh, time_validate) =
+        validate(&input, &opts).map_err(|(f, s)| fail_with_report(report, base.clone(), f, s))?;
+    let mut out = match map_with_progress(cli, &mesh, &opts) {
+        Ok(o) => o,
+        Err(e) => {
+            let f = if e.status == Status::InvalidOption {
+                Failure::Usage(format!("invalid option: {e}"))
+            } else if e.status == Status::OutOfMemory {
+                Failure::OutOfMemory(format!("{}: {e}", input.name))
+            } else {
+                Failure::Map(format!("{}: could not map: {e}", input.name))
+            };
+            return Err(fail_with_report(report, base, f, Some(e.status)));
+        }
+    };
+    out.report.time_validate = time_validate;
+    out.report.time_total += time_validate;
+    let certificate = spherize::certify::check(&out.sphere, &mesh.outward_triangles());
+    let mut written = write_outputs(cli, &input, &opts, &mesh, &out)?;
+    if let Some(path) = report {
+        write_report(cli, &input, base, &out, &certificate, &written, path)?;
+        written.files.push(path.display().to_string());
+    }
+    if !cli.quiet {
+        print_summary(&input, &opts, &mesh, &out, &certificate, &written);
+    }
+    Ok(())
+}
 
+/// The input mesh of a run, where it came from and where the results go.
+struct Input {
+    /// The file's name as given (or the demo's input file).
+    name: String,
+    file: MeshFile,
+    outputs: Outputs,
+    demo: bool,
+    time_read: f64,
+}
+
+/// Reads the input (a file, or the demo shape, written to ./spherize-demo/)
+/// and decides the outputs, checking their extensions first.
+fn resolve_input(cli: &Cli) -> Result<Input, Failure> {
+    let t_read = Instant::now();
     // The input: a file, or the demo shape.
-    let (name, input, outputs, demo_dir) = match &cli.input {
+    let (name, file, outputs, demo_dir) = match &cli.input {
         Some(path) => {
             if Format::from_path(path).is_none() {
                 return Err(Failure::Input(
@@ -392,65 +449,55 @@ fn run(cli: &Cli) -> Result<(), Failure> {
             (input_path.display().to_string(), read, outputs, Some(dir))
         }
     };
-    let time_read = t_read.elapsed().as_secs_f64();
+    Ok(Input {
+        name,
+        file,
+        outputs,
+        demo: demo_dir.is_some(),
+        time_read: t_read.elapsed().as_secs_f64(),
+    })
+}
 
-    let base = json!({
-        "spherize_version": env!("CARGO_PKG_VERSION"),
-        "input": {
-            "file": name,
-            "kind": input.kind,
-            "vertices": input.positions.len(),
-            "faces": input.triangles.len(),
-            "welded_vertices": input.welded,
-            "polygons_triangulated": input.polygons,
-        },
-        "options": json::options_json(&opts),
-    });
-
+/// The memory probe and the validation; a failure comes with its status
+/// for the report.
+fn validate(input: &Input, opts: &Options) -> Result<(Mesh, f64), (Failure, Option<Status>)> {
+    let name = &input.name;
     // Memory first: the copies below, validation and the map, estimated and
     // reserved before any of them allocates (a failed allocation would abort).
     if let Err(e) = spherize::error::probe_memory(
         spherize::error::MemoryEstimate::MAP,
-        input.positions.len(),
-        input.triangles.len(),
+        input.file.positions.len(),
+        input.file.triangles.len(),
         "mapping",
     ) {
-        let f = Failure::OutOfMemory(format!("{name}: {e}"));
-        return Err(fail_with_report(
-            outputs.report.as_deref(),
-            base,
-            f,
-            Some(e.status),
-        ));
+        return Err((Failure::OutOfMemory(format!("{name}: {e}")), Some(e.status)));
     }
-
-    // Validation.
     let t = Instant::now();
-    let mesh = match Mesh::new(
-        input.positions.clone(),
-        input.triangles.clone(),
+    match Mesh::new(
+        input.file.positions.clone(),
+        input.file.triangles.clone(),
         &ValidateOptions {
             ignore_unreferenced: opts.ignore_unreferenced,
         },
     ) {
-        Ok(m) => m,
+        Ok(m) => Ok((m, t.elapsed().as_secs_f64())),
         Err(e) => {
             let f = if e.status == Status::OutOfMemory {
                 Failure::OutOfMemory(format!("{name}: {e}"))
             } else {
                 Failure::InvalidMesh(format!("{name}: invalid mesh: {e}"))
             };
-            return Err(fail_with_report(
-                outputs.report.as_deref(),
-                base,
-                f,
-                Some(e.status),
-            ));
+            Err((f, Some(e.status)))
         }
-    };
-    let time_validate = t.elapsed().as_secs_f64();
+    }
+}
 
-    // The map, with a progress bar on a terminal for runs longer than a moment.
+/// The map, with a progress bar on a terminal for runs longer than a moment.
+fn map_with_progress(
+    cli: &Cli,
+    mesh: &Mesh,
+    opts: &Options,
+) -> Result<spherize::Output, spherize::Error> {
     let show_bar = !cli.quiet && std::io::stderr().is_terminal();
     let start = Instant::now();
     let mut bar: Option<ProgressBar> = None;
@@ -477,42 +524,41 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         let mut progress = Progress::new(&mut on_progress);
         // A panic is a bug in the library: report it as one line and exit 5
         // (the same boundary as the C ABI's), with where it happened.
-        spherize::error::catch_panic(|| spherize::spherize_mesh(&mesh, &opts, &mut progress))
-            .map_err(|mut e| {
+        spherize::error::catch_panic(|| spherize::spherize_mesh(mesh, opts, &mut progress)).map_err(
+            |mut e| {
                 if e.status == Status::Panic {
                     if let Some(at) = PANIC_LOCATION.lock().ok().and_then(|m| m.clone()) {
                         e.message.push_str(&at);
                     }
                 }
                 e
-            })
+            },
+        )
     };
     if let Some(b) = bar.take() {
         b.finish_and_clear();
     }
-    let mut out = match result {
-        Ok(o) => o,
-        Err(e) => {
-            let f = if e.status == Status::InvalidOption {
-                Failure::Usage(format!("invalid option: {e}"))
-            } else if e.status == Status::OutOfMemory {
-                Failure::OutOfMemory(format!("{name}: {e}"))
-            } else {
-                Failure::Map(format!("{name}: could not map: {e}"))
-            };
-            return Err(fail_with_report(
-                outputs.report.as_deref(),
-                base,
-                f,
-                Some(e.status),
-            ));
-        }
-    };
-    out.report.time_validate = time_validate;
-    out.report.time_total += time_validate;
-    let certificate = spherize::certify::check(&out.sphere, &mesh.outward_triangles());
+    result
+}
 
-    // Results.
+/// What [`write_outputs`] wrote, and how long it took.
+struct Written {
+    files: Vec<String>,
+    uv: Option<uv::Uv>,
+    render: Option<render::RenderInfo>,
+    time_write: f64,
+    time_render: f64,
+}
+
+/// The sphere (or the input with texture coordinates) and the render.
+fn write_outputs(
+    cli: &Cli,
+    input: &Input,
+    opts: &Options,
+    mesh: &Mesh,
+    out: &spherize::Output,
+) -> Result<Written, Failure> {
+    let (name, outputs) = (&input.name, &input.outputs);
     let t_write = Instant::now();
     let mut written: Vec<String> = Vec::new();
     let comment_method = json::method_name(opts.method);
@@ -560,136 +606,161 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     };
     let time_render = t_render.elapsed().as_secs_f64();
 
-    if let Some(path) = &outputs.report {
-        let mut value = base.clone();
-        value["ok"] = json!(true);
-        value["report"] = json::report_json(&out.report);
-        value["certificate"] = json::certificate_json(&certificate);
-        value["outputs"] = json!({
-            "mesh": outputs.mesh.display().to_string(),
-            "mesh_content": if cli.uv { "input with texture coordinates" } else { "sphere" },
-            "render": outputs.render.as_ref().map(|p| p.display().to_string()),
-        });
-        if let Some(uv) = &uv_info {
-            value["uv"] = json!({
-                "texture_coordinates": uv.corners.coords.len(),
-                "seam_faces": uv.seam_faces,
-                "pole_vertices": uv.pole_vertices,
-                "faces_around_pole": uv.faces_around_pole,
-            });
-        }
-        if let Some(info) = &render_info {
-            value["render"] = json!({
-                "width": info.width,
-                "height": info.height,
-                "ratio_range": info.ratio_range,
-            });
-        }
-        value["time_read"] = json!(time_read);
-        value["time_write"] = json!(time_write);
-        value["time_render"] = json!(time_render);
-        write_json(path, &value)?;
-        written.push(path.display().to_string());
-    }
+    Ok(Written {
+        files: written,
+        uv: uv_info,
+        render: render_info,
+        time_write,
+        time_render,
+    })
+}
 
-    if !cli.quiet {
-        let r = &out.report;
-        let mut notes = String::new();
-        if input.polygons > 0 {
-            notes += &format!(", {} polygons split into triangles", input.polygons);
-        }
-        if input.welded > 0 {
-            notes += &format!(", {} identical vertices welded", input.welded);
-        }
-        if demo_dir.is_some() {
-            notes += ", demo";
-        }
-        println!(
-            "input       {name}: {}, {} vertices, {} faces{notes}",
-            input.kind,
-            input.positions.len(),
-            input.triangles.len()
-        );
-        let validity = if certificate.is_valid() {
-            "valid one-to-one map (every face positively oriented, covers the sphere once)"
-                .to_string()
-        } else {
-            format!(
-                "NOT VALID: {} flipped, {} degenerate faces, covering degree {}",
-                certificate.flipped.len(),
-                certificate.degenerate.len(),
-                certificate.degree
-            )
-        };
-        let (energy, path) = if opts.method == Method::Curvature {
-            (
-                format!(
-                    ", {} energy (area weight {})",
-                    opts.energy.name(),
-                    r.area_weight
-                ),
-                format!(
-                    "; path {}, {} collapses + {} fallback, {} splits",
-                    json::path_name(r.path),
-                    r.collapses,
-                    r.fallback_collapses,
-                    r.splits
-                ),
-            )
-        } else {
-            (String::new(), String::new())
-        };
-        println!("map         {comment_method} method{energy}: {validity}{path}");
-        println!(
-            "distortion  D_A {:.6e} (sum), {:.6e} (mean per angle); D_S {:.6e}; \
-             stretch efficiency {:.4}, area ratio std {:.4}, log-area std {:.4}",
-            r.angle_distortion_sum,
-            r.angle_distortion_mean,
-            r.area_distortion,
-            r.stretch_efficiency,
-            r.area_ratio_std,
-            r.log_area_std
-        );
-        let stages = [
-            ("validate", r.time_validate),
-            ("normalize", r.time_normalize),
-            ("simplify", r.time_simplify),
-            ("flatten", r.time_flatten),
-            ("project", r.time_project),
-            ("reinsert", r.time_reinsert),
-            ("relax", r.time_relax),
-            ("certify", r.time_certify),
-        ];
-        let stages: Vec<String> = stages
-            .iter()
-            .filter(|(n, t)| *t > 0.0 || *n == "validate" || *n == "certify")
-            .map(|(n, t)| format!("{n} {}", secs(*t)))
-            .collect();
-        println!(
-            "time        {}; total {} (read {}, write {}{})",
-            stages.join(", "),
-            secs(r.time_total),
-            secs(time_read),
-            secs(time_write),
-            if render_info.is_some() {
-                format!(", render {}", secs(time_render))
-            } else {
-                String::new()
-            }
-        );
-        if let Some(uv) = &uv_info {
-            println!(
-                "uv          {} texture coordinates for {} vertices: {} faces across the seam, {} pole vertices, {} faces around a pole",
-                uv.corners.coords.len(),
-                mesh.vertex_count(),
-                uv.seam_faces,
-                uv.pole_vertices,
-                uv.faces_around_pole
-            );
-        }
-        println!("wrote       {}", written.join(", "));
+/// The JSON report of a successful run.
+fn write_report(
+    cli: &Cli,
+    input: &Input,
+    base: Value,
+    out: &spherize::Output,
+    certificate: &spherize::certify::Certificate,
+    written: &Written,
+    path: &Path,
+) -> Result<(), Failure> {
+    let outputs = &input.outputs;
+    let mut value = base;
+    value["ok"] = json!(true);
+    value["report"] = json::report_json(&out.report);
+    value["certificate"] = json::certificate_json(certificate);
+    value["outputs"] = json!({
+        "mesh": outputs.mesh.display().to_string(),
+        "mesh_content": if cli.uv { "input with texture coordinates" } else { "sphere" },
+        "render": outputs.render.as_ref().map(|p| p.display().to_string()),
+    });
+    if let Some(uv) = &written.uv {
+        value["uv"] = json!({
+            "texture_coordinates": uv.corners.coords.len(),
+            "seam_faces": uv.seam_faces,
+            "pole_vertices": uv.pole_vertices,
+            "faces_around_pole": uv.faces_around_pole,
+        });
     }
-    Ok(())
+    if let Some(info) = &written.render {
+        value["render"] = json!({
+            "width": info.width,
+            "height": info.height,
+            "ratio_range": info.ratio_range,
+        });
+    }
+    value["time_read"] = json!(input.time_read);
+    value["time_write"] = json!(written.time_write);
+    value["time_render"] = json!(written.time_render);
+    write_json(path, &value)
+}
+
+/// The lines printed after a successful run.
+fn print_summary(
+    input: &Input,
+    opts: &Options,
+    mesh: &Mesh,
+    out: &spherize::Output,
+    certificate: &spherize::certify::Certificate,
+    written: &Written,
+) {
+    let name = &input.name;
+    let comment_method = json::method_name(opts.method);
+    let r = &out.report;
+    let mut notes = String::new();
+    if input.file.polygons > 0 {
+        notes += &format!(", {} polygons split into triangles", input.file.polygons);
+    }
+    if input.file.welded > 0 {
+        notes += &format!(", {} identical vertices welded", input.file.welded);
+    }
+    if input.demo {
+        notes += ", demo";
+    }
+    println!(
+        "input       {name}: {}, {} vertices, {} faces{notes}",
+        input.file.kind,
+        input.file.positions.len(),
+        input.file.triangles.len()
+    );
+    let validity = if certificate.is_valid() {
+        "valid one-to-one map (every face positively oriented, covers the sphere once)".to_string()
+    } else {
+        format!(
+            "NOT VALID: {} flipped, {} degenerate faces, covering degree {}",
+            certificate.flipped.len(),
+            certificate.degenerate.len(),
+            certificate.degree
+        )
+    };
+    let (energy, path) = if opts.method == Method::Curvature {
+        (
+            format!(
+                ", {} energy (area weight {})",
+                opts.energy.name(),
+                r.area_weight
+            ),
+            format!(
+                "; path {}, {} collapses + {} fallback, {} splits",
+                json::path_name(r.path),
+                r.collapses,
+                r.fallback_collapses,
+                r.splits
+            ),
+        )
+    } else {
+        (String::new(), String::new())
+    };
+    println!("map         {comment_method} method{energy}: {validity}{path}");
+    println!(
+        "distortion  D_A {:.6e} (sum), {:.6e} (mean per angle); D_S {:.6e}; \
+         stretch efficiency {:.4}, area ratio std {:.4}, log-area std {:.4}",
+        r.angle_distortion_sum,
+        r.angle_distortion_mean,
+        r.area_distortion,
+        r.stretch_efficiency,
+        r.area_ratio_std,
+        r.log_area_std
+    );
+    let stages = [
+        ("validate", r.time_validate),
+        ("normalize", r.time_normalize),
+        ("simplify", r.time_simplify),
+        ("flatten", r.time_flatten),
+        ("project", r.time_project),
+        ("reinsert", r.time_reinsert),
+        ("relax", r.time_relax),
+        ("certify", r.time_certify),
+    ];
+    let stages: Vec<String> = stages
+        .iter()
+        .filter(|(n, t)| *t > 0.0 || *n == "validate" || *n == "certify")
+        .map(|(n, t)| format!("{n} {}", secs(*t)))
+        .collect();
+    println!(
+        "time        {}; total {} (read {}, write {}{})",
+        stages.join(", "),
+        secs(r.time_total),
+        secs(input.time_read),
+        secs(written.time_write),
+        if written.render.is_some() {
+            format!(", render {}", secs(written.time_render))
+        } else {
+            String::new()
+        }
+    );
+    if let Some(uv) = &written.uv {
+        println!(
+            "uv          {} texture coordinates for {} vertices: {} faces across the seam, {} pole vertices, {} faces around a pole",
+            uv.corners.coords.len(),
+            mesh.vertex_count(),
+            uv.seam_faces,
+            uv.pole_vertices,
+            uv.faces_around_pole
+        );
+    }
+    println!("wrote       {}", written.files.join(", "));
 }
 
 fn check_outputs(o: &Outputs) -> Result<(), Failure> {
