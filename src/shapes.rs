@@ -299,6 +299,90 @@ pub fn hard_shapes() -> Vec<Shape> {
     ]
 }
 
+/// A hedgehog: an icosphere of `level` with up to `spikes` long thin spikes,
+/// each a vertex pushed out to radius `1 + length` (its ring stays on the
+/// sphere, so each spike is a cone about `length / ring radius` times longer
+/// than wide). The spiked vertices share no neighbour, chosen in index
+/// order among those at least 3 rings apart; star-shaped.
+pub fn hedgehog(level: u32, spikes: usize, length: f64) -> Shape {
+    let (sphere, triangles) = icosphere(level);
+    let n = sphere.len();
+    let faces = crate::adjacency::VertexFaces::new(n, &triangles);
+    let nb = crate::adjacency::Neighbours::new(&faces, &triangles);
+    // Blocked: within 2 rings of a spike.
+    let mut blocked = vec![false; n];
+    let mut positions = sphere.clone();
+    let mut count = 0;
+    for v in 0..n as u32 {
+        if count == spikes {
+            break;
+        }
+        if blocked[v as usize] {
+            continue;
+        }
+        positions[v as usize] = sphere[v as usize] * (1.0 + length);
+        count += 1;
+        blocked[v as usize] = true;
+        for &u in nb.of(v) {
+            blocked[u as usize] = true;
+            for &w in nb.of(u) {
+                blocked[w as usize] = true;
+            }
+        }
+    }
+    Shape {
+        name: "hedgehog",
+        positions,
+        triangles,
+        star_shaped: true,
+    }
+}
+
+/// An icosphere of `level` with triangle areas over many orders of
+/// magnitude: a Mobius transformation of the sphere (stereographic
+/// projection from the south pole, the plane scaled by `zoom`, back)
+/// crowds the vertices toward the north pole. The faces there shrink with
+/// `zoom` while those near the south pole cannot grow past the sphere: at
+/// level 5 the areas span 1.8e8 at `zoom` 10^3, 1.9e9 at 10^4, and more
+/// than 10^12 at 10^7 (a test checks it). Convex, every face well shaped
+/// (angles are kept).
+pub fn graded_sphere(level: u32, zoom: f64) -> Shape {
+    let (sphere, triangles) = icosphere(level);
+    let positions = sphere
+        .iter()
+        .map(|&p| {
+            // Projection from the south pole (0, 0, -1) onto the plane z = 0.
+            let d = 1.0 + p.z;
+            if d <= 0.0 {
+                return p;
+            }
+            let (x, y) = (zoom * p.x / d, zoom * p.y / d);
+            let r2 = x * x + y * y;
+            DVec3::new(2.0 * x, 2.0 * y, 1.0 - r2) / (1.0 + r2)
+        })
+        .collect();
+    Shape {
+        name: "graded-sphere",
+        positions,
+        triangles,
+        star_shaped: true,
+    }
+}
+
+/// Shapes that stress time, not validity (`cli/examples/stress_bench.rs`
+/// maps them and prints each one's time against its bound): a hedgehog
+/// with hundreds of long thin spikes, triangle areas spanning 10^12, a
+/// cylinder 10^4 times longer than wide and a tight flat spiral.
+pub fn stress_shapes() -> Vec<Shape> {
+    let tubes = large_tubes();
+    vec![
+        hedgehog(5, 300, 3.0),
+        graded_sphere(5, 1e7),
+        tubes[0].shape.clone(),
+        tubes[3].shape.clone(),
+    ]
+}
+
 // ---------------------------------------------------------------------------
 // Tubes: long thin capped cylinders along a centre curve.
 
@@ -629,6 +713,34 @@ mod tests {
                 })
             });
             assert!(on_edge);
+        }
+    }
+
+    #[test]
+    fn the_stress_shapes_are_valid_and_as_described() {
+        let h = hedgehog(5, 300, 3.0);
+        let spikes = h.positions.iter().filter(|p| p.length() > 3.9).count();
+        assert_eq!(spikes, 300, "spikes");
+        let g = graded_sphere(5, 1e7);
+        let areas: Vec<f64> = g
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| g.positions[v as usize]);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .collect();
+        let (lo, hi) = areas
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &a| (l.min(a), h.max(a)));
+        assert!(hi / lo > 1e12, "areas span {:e}", hi / lo);
+        for s in stress_shapes() {
+            Mesh::new(
+                s.positions.clone(),
+                s.triangles.clone(),
+                &ValidateOptions::default(),
+            )
+            .unwrap_or_else(|e| panic!("{}: {e}", s.name));
         }
     }
 
