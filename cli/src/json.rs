@@ -146,3 +146,30 @@ pub fn error_json(status: Status, message: &str) -> Value {
         "message": message,
     })
 }
+
+#[cfg(test)]
+mod float_tests {
+    /// The reports and batch summaries are read back (resume keeps a row's
+    /// numbers from its report): every double must survive the trip exactly,
+    /// which serde_json guarantees only with its `float_roundtrip` feature.
+    #[test]
+    fn doubles_read_back_bit_for_bit() {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut values = vec![1.1265115940000001f64, 0.1, 1e-300, 5e-324, f64::MAX];
+        for _ in 0..100_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = f64::from_bits(x);
+            if v.is_finite() {
+                values.push(v);
+            }
+            values.push((x >> 11) as f64 / (1u64 << 53) as f64 * 10.0);
+        }
+        for v in values {
+            let text = serde_json::to_string(&v).unwrap();
+            let back: f64 = serde_json::from_str(&text).unwrap();
+            assert_eq!(v.to_bits(), back.to_bits(), "{text}");
+        }
+    }
+}
