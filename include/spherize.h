@@ -135,6 +135,14 @@
 #define SPHERIZE_FLAG_NO_RELAX 4
 
 /**
+ * `spherize_options.flags`: the final phase of the optimizer takes projected Newton steps of
+ * all vertices instead of preconditioned gradient steps: lower distortion for the same
+ * `relax_sweeps` (most of all on meshes with long limbs), each iteration several times
+ * dearer. Every step keeps the map bijective, as without the flag.
+ */
+#define SPHERIZE_FLAG_NEWTON 8
+
+/**
  * Largest `spherize_options.threads` accepted.
  */
 #define SPHERIZE_MAX_THREADS 1024

@@ -82,12 +82,19 @@ pub const SPHERIZE_FLAG_NO_SIMPLIFY: u32 = 2;
 /// (`relax_sweeps` = 0 exactly; the levels of step 5 are still optimized).
 /// `spherize_options.relax_sweeps` is then ignored.
 pub const SPHERIZE_FLAG_NO_RELAX: u32 = 4;
+/// `spherize_options.flags`: the final phase of the optimizer takes projected Newton steps of
+/// all vertices instead of preconditioned gradient steps: lower distortion for the same
+/// `relax_sweeps` (most of all on meshes with long limbs), each iteration several times
+/// dearer. Every step keeps the map bijective, as without the flag.
+pub const SPHERIZE_FLAG_NEWTON: u32 = 8;
 
 /// Largest `spherize_options.threads` accepted.
 pub const SPHERIZE_MAX_THREADS: u32 = 1024;
 
-const KNOWN_FLAGS: u32 =
-    SPHERIZE_FLAG_IGNORE_UNREFERENCED | SPHERIZE_FLAG_NO_SIMPLIFY | SPHERIZE_FLAG_NO_RELAX;
+const KNOWN_FLAGS: u32 = SPHERIZE_FLAG_IGNORE_UNREFERENCED
+    | SPHERIZE_FLAG_NO_SIMPLIFY
+    | SPHERIZE_FLAG_NO_RELAX
+    | SPHERIZE_FLAG_NEWTON;
 
 /// Progress callback. Called on the thread that made the call, at a bounded rate, with the
 /// fraction done of the current stage (in [0, 1]) and the stage (a `spherize_stage` value).
@@ -644,6 +651,7 @@ unsafe fn read_options(p: *const spherize_options) -> Result<Run> {
         );
     }
     o.ignore_unreferenced = flags & SPHERIZE_FLAG_IGNORE_UNREFERENCED != 0;
+    o.newton = flags & SPHERIZE_FLAG_NEWTON != 0;
     o.validate()?;
     run.progress = read_field!(p, O, size, progress).unwrap_or(None);
     run.user_data = read_field!(p, O, size, user_data).unwrap_or(ptr::null_mut());

@@ -87,6 +87,11 @@ pub struct Options {
     /// local sweeps around crushed faces. Default 4; 0: no final phase (the
     /// levels of step 5 are still optimized).
     pub relax_sweeps: u32,
+    /// The final phase takes projected Newton steps of all vertices
+    /// ([`crate::optimize::newton`]) instead of preconditioned gradient
+    /// steps: lower distortion for the same `relax_sweeps`, each iteration
+    /// several times dearer. Default false.
+    pub newton: bool,
     /// Threads of the optimizer (step 5 and after); 0: one per core. The
     /// map is the same, bit for bit, for any number. Default 0.
     pub threads: u32,
@@ -109,6 +114,7 @@ impl Default for Options {
             energy: Energy::Balanced,
             area_weight: None,
             relax_sweeps: 4,
+            newton: false,
             threads: 0,
             alexa_iterations: 10000,
             ignore_unreferenced: false,

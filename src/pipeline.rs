@@ -348,6 +348,7 @@ fn curvature_method(
         &OptimizeOptions {
             area_weight: opts.effective_area_weight(),
             iterations: opts.relax_sweeps,
+            newton: opts.newton,
             ..OptimizeOptions::default()
         },
         &threads,

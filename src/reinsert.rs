@@ -454,6 +454,7 @@ fn optimize_level(
         &local_refs,
         weights,
         iterations,
+        false,
         threads,
         &mut Progress::none(),
         None,

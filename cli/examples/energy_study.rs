@@ -2,7 +2,7 @@
 //! of ../shared/meshes/valid) with each area weight and prints the
 //! distortion figures and the time of the stages that the optimizer runs in.
 //!
-//!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N]
+//!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N] [--newton]
 //!
 //! With `WORST=1` in the environment it also prints, per map, the eight
 //! largest terms of eq. (5) (which faces dominate the D_A mean).
@@ -17,6 +17,7 @@ fn main() {
     let mut meshes = Vec::new();
     let mut weights = Vec::new();
     let mut iterations = None;
+    let mut newton = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -32,6 +33,7 @@ fn main() {
                         .expect("--iterations N"),
                 )
             }
+            "--newton" => newton = true,
             _ => meshes.push(PathBuf::from(a)),
         }
     }
@@ -65,6 +67,7 @@ fn main() {
             if let Some(n) = iterations {
                 opts.relax_sweeps = n;
             }
+            opts.newton = newton;
             let t = Instant::now();
             let name = path.file_name().unwrap().to_string_lossy();
             match spherize(&m.positions, &m.triangles, &opts, &mut Progress::none()) {

@@ -96,6 +96,14 @@ struct BatchCli {
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     area_weight: Option<f64>,
 
+    /// Iterations of the optimizer's final phase [default: 4]
+    #[arg(long, value_name = "N")]
+    relax_sweeps: Option<u32>,
+
+    /// The final phase takes projected Newton steps (lower distortion, slower)
+    #[arg(long)]
+    newton: bool,
+
     /// Threads of each map's optimizer [default: the cores divided by the jobs, at least 1]
     #[arg(long, value_name = "N")]
     threads: Option<u32>,
@@ -187,12 +195,16 @@ fn options(cli: &BatchCli, threads: u32) -> Result<Options, String> {
             EnergyArg::Authalic => Energy::Authalic,
         },
         area_weight: cli.area_weight,
+        newton: cli.newton,
         threads,
         ignore_unreferenced: cli.ignore_unreferenced,
         ..Options::default()
     };
     if let Some(e) = cli.err {
         o.err = e;
+    }
+    if let Some(n) = cli.relax_sweeps {
+        o.relax_sweeps = n;
     }
     o.validate()
         .map_err(|e| format!("invalid option: {}", e.message))?;
@@ -217,6 +229,13 @@ fn child_args(cli: &BatchCli, threads: u32) -> Vec<String> {
     if let Some(w) = cli.area_weight {
         a.push("--area-weight".into());
         a.push(format!("{w:?}"));
+    }
+    if let Some(n) = cli.relax_sweeps {
+        a.push("--relax-sweeps".into());
+        a.push(n.to_string());
+    }
+    if cli.newton {
+        a.push("--newton".into());
     }
     if cli.weld {
         a.push("--weld".into());

@@ -39,6 +39,7 @@ pub fn options_json(o: &Options) -> Value {
         "area_weight": o.area_weight,
         "threads": o.threads,
         "relax_sweeps": o.relax_sweeps,
+        "newton": o.newton,
         "alexa_iterations": o.alexa_iterations,
         "ignore_unreferenced": o.ignore_unreferenced,
     })

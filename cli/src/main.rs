@@ -84,6 +84,15 @@ struct Cli {
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     area_weight: Option<f64>,
 
+    /// After step 5: iterations of the optimizer's final phase on the full mesh; 0: none
+    #[arg(long, value_name = "N", default_value_t = Options::default().relax_sweeps)]
+    relax_sweeps: u32,
+
+    /// The final phase takes projected Newton steps: lower distortion for the same
+    /// --relax-sweeps (most of all on long limbs), each iteration several times slower
+    #[arg(long)]
+    newton: bool,
+
     /// Threads of the optimizer (step 5 and after), at most 1024; 0: one per core. The map is
     /// the same, bit for bit, for any number
     #[arg(
@@ -238,6 +247,8 @@ fn options(cli: &Cli) -> Result<Options, Failure> {
             EnergyArg::Authalic => Energy::Authalic,
         },
         area_weight: cli.area_weight,
+        relax_sweeps: cli.relax_sweeps,
+        newton: cli.newton,
         threads: cli.threads,
         ignore_unreferenced: cli.ignore_unreferenced,
         ..Options::default()

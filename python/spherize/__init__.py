@@ -320,6 +320,7 @@ def _options(
     energy=None,
     area_weight=None,
     threads=None,
+    newton=False,
     ignore_unreferenced=False,
     progress: Optional[_Progress] = None,
 ) -> _native.spherize_options:
@@ -361,6 +362,8 @@ def _options(
         o.area_weight = _area_weight(area_weight)
     if threads is not None:
         o.threads = _u32("threads", threads, 0)  # the library checks the bound (1024)
+    if newton:
+        flags |= Flag.NEWTON
     if ignore_unreferenced:
         flags |= Flag.IGNORE_UNREFERENCED
     o.flags = int(flags)
@@ -398,6 +401,7 @@ def map(
     energy: Union[str, int, Energy] = "balanced",
     area_weight: Optional[float] = None,
     threads: int = 0,
+    newton: bool = False,
     ignore_unreferenced: bool = False,
     progress: Optional[ProgressCallback] = None,
 ) -> tuple[np.ndarray, Report]:
@@ -425,6 +429,9 @@ def map(
     - ``threads``: threads of the optimizer (step 5 and after), at most 1024;
       0 (the default): one per core. The map is the same, bit for bit, for any
       number.
+    - ``newton``: the final phase takes projected Newton steps
+      (``SPHERIZE_FLAG_NEWTON``): lower distortion for the same ``relax_sweeps``,
+      each iteration several times slower.
     - ``ignore_unreferenced``: accept vertices used by no face (mapped radially).
     - ``progress(fraction, stage) -> bool``: called during the run; a true
       result cancels it (`Cancelled`). An exception inside the callback
@@ -446,6 +453,7 @@ def map(
         energy=energy,
         area_weight=area_weight,
         threads=threads,
+        newton=newton,
         ignore_unreferenced=ignore_unreferenced,
         progress=prog,
     )

@@ -46,6 +46,7 @@ class Flag(enum.IntFlag):
     IGNORE_UNREFERENCED = 1
     NO_SIMPLIFY = 2
     NO_RELAX = 4
+    NEWTON = 8
 
 
 class Stage(enum.IntEnum):

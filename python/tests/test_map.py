@@ -127,6 +127,8 @@ def test_interleaved_vertex_buffer_is_passed_with_its_stride():
         dict(threads=1),
         dict(threads=2, energy="conformal"),
         dict(threads=np.uint8(3)),
+        dict(newton=True),
+        dict(newton=True, relax_sweeps=8, energy="authalic"),
     ],
     ids=str,
 )

@@ -11,6 +11,7 @@
 //! | the energy of a face (area and angle terms, their weights) | [`energy`] |
 //! | a Newton step of one vertex, bounded by the kernel of its ring | [`vertex`] |
 //! | a preconditioned step of all vertices, bounded by each face's orientation cubic | [`global`] |
+//! | a projected Newton step of all vertices (the final phase, when asked for), bounded the same way | [`newton`] |
 //! | the exact check every accepted position passes | [`guard`] |
 //!
 //! # Never losing injectivity
@@ -31,6 +32,7 @@
 pub mod energy;
 pub mod global;
 pub mod guard;
+pub mod newton;
 pub mod vertex;
 
 use glam::DVec3;
@@ -268,6 +270,10 @@ pub struct OptimizeOptions {
     pub min_angle_deg: f64,
     /// Reference areas below this fraction of the mean face area are raised to it. Default 1e-3.
     pub min_share: f64,
+    /// Projected Newton steps ([`newton`]) instead of preconditioned
+    /// gradient steps: lower distortion per iteration, each iteration
+    /// several times dearer. Default false.
+    pub newton: bool,
 }
 
 impl Default for OptimizeOptions {
@@ -277,6 +283,7 @@ impl Default for OptimizeOptions {
             iterations: 4,
             min_angle_deg: 1.0,
             min_share: 1e-3,
+            newton: false,
         }
     }
 }
@@ -327,7 +334,9 @@ pub fn face_refs(
 const TOLERANCE: f64 = 1e-4;
 
 /// The engine of every phase: `iterations` times, a global step of all
-/// vertices, then a local sweep of every vertex. `sphere` holds a valid
+/// vertices (a projected Newton step with `newton`, [`newton`]; otherwise
+/// the preconditioned gradient step of [`global`]), then a local sweep of
+/// every vertex. `sphere` holds a valid
 /// embedding of `tris` (every face positive); `refs` has one entry per
 /// face. Every accepted step keeps every face positive (exact check).
 pub fn optimize_embedding(
@@ -336,6 +345,7 @@ pub fn optimize_embedding(
     refs: &[FaceRef],
     w: Weights,
     iterations: u32,
+    newton: bool,
     threads: &Threads,
     progress: &mut Progress,
     stage: Option<Stage>,
@@ -350,6 +360,7 @@ pub fn optimize_embedding(
         .collect();
     let classes = colour_classes(mesh, sphere.len(), &vertices);
     let mut global = global::Global::new(mesh);
+    let mut newton = newton.then(|| newton::Newton::new(mesh));
     let mut moved = Vec::new();
     let mut last = f64::INFINITY;
     for it in 0..iterations {
@@ -357,7 +368,10 @@ pub fn optimize_embedding(
             progress.report(stage, it as f64 / iterations as f64)?;
         }
         stats.iterations += 1;
-        let (stepped, e) = threads.run(|| global.step(mesh, sphere, refs, w));
+        let (stepped, e) = match newton.as_mut() {
+            Some(nt) => threads.run(|| nt.step(mesh, sphere, refs, w)),
+            None => threads.run(|| global.step(mesh, sphere, refs, w)),
+        };
         stats.global_steps += stepped as u64;
         // Converged: the last iteration gained less than TOLERANCE of the energy.
         if last - e < TOLERANCE * e {
@@ -399,6 +413,7 @@ pub fn optimize(
         &refs,
         w,
         opts.iterations,
+        opts.newton,
         threads,
         progress,
         Some(Stage::Relax),
@@ -580,6 +595,71 @@ mod tests {
                 let [a, b, c] = t.map(|v| sphere[v as usize]);
                 assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
             }
+        }
+    }
+
+    #[test]
+    fn newton_steps_keep_every_face_positive_go_lower_and_do_not_depend_on_threads() {
+        for s in [shapes::twisted_starfish(3), shapes::bent_dumbbell(3)] {
+            let opts = Options {
+                relax_sweeps: 0,
+                ..Options::default()
+            };
+            let start = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none())
+                .unwrap()
+                .sphere;
+            let mut reference = s.positions.clone();
+            crate::normalize::pca_normalize(&mut reference, None);
+            let tris = crate::mesh::Mesh::new(
+                s.positions.clone(),
+                s.triangles.clone(),
+                &crate::mesh::ValidateOptions::default(),
+            )
+            .unwrap()
+            .outward_triangles();
+            let run = |newton: bool, threads: u32| {
+                let o = OptimizeOptions {
+                    newton,
+                    ..OptimizeOptions::default()
+                };
+                let mut sphere = start.clone();
+                optimize(
+                    &mut sphere,
+                    &reference,
+                    &tris,
+                    &o,
+                    &Threads::new(threads).unwrap(),
+                    &mut Progress::none(),
+                )
+                .unwrap();
+                sphere
+            };
+            let o = OptimizeOptions::default();
+            let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
+            let w = Weights::from_area_weight(o.area_weight);
+            let (gradient, newton) = (run(false, 2), run(true, 2));
+            let (before, eg, en) = (
+                energy_of(&start, &refs, &tris, w),
+                energy_of(&gradient, &refs, &tris, w),
+                energy_of(&newton, &refs, &tris, w),
+            );
+            assert!(
+                en < eg && eg < before,
+                "{}: {before} -> gradient {eg}, newton {en}",
+                s.name
+            );
+            for t in &tris {
+                let [a, b, c] = t.map(|v| newton[v as usize]);
+                assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
+            }
+            let one = run(true, 1);
+            assert!(
+                one.iter()
+                    .zip(&newton)
+                    .all(|(a, b)| a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits)),
+                "{}: 1 and 2 threads differ",
+                s.name
+            );
         }
     }
 

@@ -32,6 +32,8 @@ const METHODS: [(Method, &str); 3] = [
 ];
 
 const ENERGIES: [Energy; 3] = [Energy::Balanced, Energy::Conformal, Energy::Authalic];
+/// The final phase with Newton steps (`Options::newton`), and its iterations.
+const NEWTON_SWEEPS: u32 = 12;
 
 /// Reference figures, quoted (not measured by this command), per mesh stem:
 /// Praun and Hoppe's own SphereParam program as measured by us (log-area std,
@@ -89,6 +91,9 @@ struct Row {
     /// for the generated shapes). The default energy's run is the curvature
     /// run of `runs`, not repeated.
     energies: Vec<Option<Run>>,
+    /// Real meshes only: each of ENERGIES with Newton steps in the final
+    /// phase and NEWTON_SWEEPS iterations.
+    newton: Vec<Run>,
 }
 
 impl Row {
@@ -98,6 +103,10 @@ impl Row {
             Some(r) => Some(r),
             None => Some(&self.runs[0]),
         }
+    }
+
+    fn newton(&self, e: Energy) -> Option<&Run> {
+        self.newton.get(ENERGIES.iter().position(|&x| x == e)?)
     }
 }
 
@@ -205,17 +214,40 @@ fn main() {
                 energies.push(Some(run));
             }
         }
+        let mut newton = Vec::new();
+        if real {
+            for energy in ENERGIES {
+                let o = Options {
+                    energy,
+                    newton: true,
+                    relax_sweeps: NEWTON_SWEEPS,
+                    ..opts
+                };
+                let run = timed(&mesh, &o);
+                eprintln!(
+                    "{name} curvature {} newton: {} ({:.2} s)",
+                    energy.name(),
+                    status_cell(&run.result),
+                    run.seconds
+                );
+                newton.push(run);
+            }
+        }
         rows.push(Row {
             name,
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),
             runs,
             energies,
+            newton,
         });
     }
 
     let md = render(&rows, &notes, &meshes_label, note.as_deref());
-    for line in target_lines(&rows) {
+    for line in target_lines(&rows, &Row::energy, "") {
+        println!("{line}");
+    }
+    for line in target_lines(&rows, &Row::newton, NEWTON_LABEL) {
         println!("{line}");
     }
     if let Some(dir) = out.parent() {
@@ -565,23 +597,7 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
         for r in &real {
             for e in ENERGIES {
                 let Some(run) = r.energy(e) else { continue };
-                let _ = writeln!(
-                    s,
-                    "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
-                    r.name,
-                    e.name(),
-                    if certified(run) {
-                        "yes".to_string()
-                    } else {
-                        format!("no ({})", status_cell(&run.result))
-                    },
-                    metric(Some(run), |d| format!("{:.3}", d.log_area_std)),
-                    metric(Some(run), |d| format!("{:.4}", d.angle_mean)),
-                    metric(Some(run), |d| format!("{:.3e}", d.area)),
-                    metric(Some(run), |d| small(d.stretch_efficiency)),
-                    metric(Some(run), |d| format!("{:.3}", d.area_ratio_std)),
-                    run.seconds
-                );
+                let _ = writeln!(s, "{}", metrics_row(&r.name, e, run));
             }
         }
         let _ = writeln!(s, "\n## Targets\n");
@@ -593,7 +609,30 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
              not returned fails its targets.\n"
         );
         let _ = writeln!(s, "```");
-        for line in target_lines(rows) {
+        for line in target_lines(rows, &Row::energy, "") {
+            let _ = writeln!(s, "{line}");
+        }
+        let _ = writeln!(s, "```");
+        let _ = writeln!(
+            s,
+            "\n## The final phase with Newton steps\n\nThe same runs with `Options::newton` \
+             (`SPHERIZE_FLAG_NEWTON`, `--newton`): the final phase takes projected Newton steps \
+             of all vertices instead of preconditioned gradient steps, here with \
+             {NEWTON_SWEEPS} iterations (`relax_sweeps`; the default is 4). Same columns as above.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| mesh | energy | certified | log-area std | D_A mean | D_S | stretch eff. | area-ratio std | s |"
+        );
+        let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---:|---:|");
+        for r in &real {
+            for e in ENERGIES {
+                let Some(run) = r.newton(e) else { continue };
+                let _ = writeln!(s, "{}", metrics_row(&r.name, e, run));
+            }
+        }
+        let _ = writeln!(s, "\nThe targets, with these runs:\n\n```");
+        for line in target_lines(rows, &Row::newton, NEWTON_LABEL) {
             let _ = writeln!(s, "{line}");
         }
         let _ = writeln!(s, "```");
@@ -625,6 +664,29 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
     s
 }
 
+/// The label of the targets of the Newton runs.
+const NEWTON_LABEL: &str = " (newton)";
+
+/// One line of the table of every metric of a run.
+fn metrics_row(name: &str, e: Energy, run: &Run) -> String {
+    format!(
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+        name,
+        e.name(),
+        if certified(run) {
+            "yes".to_string()
+        } else {
+            format!("no ({})", status_cell(&run.result))
+        },
+        metric(Some(run), |d| format!("{:.3}", d.log_area_std)),
+        metric(Some(run), |d| format!("{:.4}", d.angle_mean)),
+        metric(Some(run), |d| format!("{:.3e}", d.area)),
+        metric(Some(run), |d| small(d.stretch_efficiency)),
+        metric(Some(run), |d| format!("{:.3}", d.area_ratio_std)),
+        run.seconds
+    )
+}
+
 /// Whether the run returned a map with no flipped or degenerate face (the
 /// pipeline certifies what it returns; this re-reads the measured counts).
 fn certified(run: &Run) -> bool {
@@ -649,8 +711,13 @@ fn metric(run: Option<&Run>, f: impl Fn(&Distortion) -> String) -> String {
     }
 }
 
-/// The pass/fail line of every target on every mesh it applies to, then a summary.
-fn target_lines(rows: &[Row]) -> Vec<String> {
+/// The pass/fail line of every target on every mesh it applies to, then a
+/// summary; `pick` chooses the run of an energy (`label` after its name).
+fn target_lines(
+    rows: &[Row],
+    pick: &dyn Fn(&Row, Energy) -> Option<&Run>,
+    label: &str,
+) -> Vec<String> {
     let real: Vec<&Row> = rows.iter().filter(|r| !r.energies.is_empty()).collect();
     let (mut lines, mut passed, mut failed) = (Vec::new(), 0, 0);
     let mut verdict = |ok: bool, text: String| {
@@ -663,7 +730,7 @@ fn target_lines(rows: &[Row]) -> Vec<String> {
     };
     // a returned, certified map of `e` on `r`, or why not
     let map = |r: &Row, e: Energy| -> Result<Distortion, String> {
-        match r.energy(e) {
+        match pick(r, e) {
             Some(run) if certified(run) => Ok(run.result.clone().unwrap()),
             Some(run) => Err(format!("not certified ({})", status_cell(&run.result))),
             None => Err("not run".into()),
@@ -675,7 +742,7 @@ fn target_lines(rows: &[Row]) -> Vec<String> {
             .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
     };
     for rf in &REFERENCES {
-        let target = "balanced <= Praun-Hoppe";
+        let target = format!("balanced{label} <= Praun-Hoppe");
         match row_of(rf) {
             None => verdict(
                 false,
@@ -706,7 +773,7 @@ fn target_lines(rows: &[Row]) -> Vec<String> {
         }
     }
     for r in &real {
-        let target = format!("authalic log-area std <= {AUTHALIC_LOG_AREA_STD}");
+        let target = format!("authalic{label} log-area std <= {AUTHALIC_LOG_AREA_STD}");
         match map(r, Energy::Authalic) {
             Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
             Ok(d) => verdict(
@@ -717,7 +784,7 @@ fn target_lines(rows: &[Row]) -> Vec<String> {
     }
     for rf in REFERENCES.iter().filter(|x| x.scm_angle_mean.is_some()) {
         let scm = rf.scm_angle_mean.unwrap();
-        let target = format!("conformal D_A mean <= {CONFORMAL_OVER_SCM} x SCM");
+        let target = format!("conformal{label} D_A mean <= {CONFORMAL_OVER_SCM} x SCM");
         match row_of(rf) {
             None => verdict(
                 false,
@@ -741,6 +808,6 @@ fn target_lines(rows: &[Row]) -> Vec<String> {
             },
         }
     }
-    lines.push(format!("targets: {passed} passed, {failed} failed"));
+    lines.push(format!("targets{label}: {passed} passed, {failed} failed"));
     lines
 }
