@@ -233,6 +233,12 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
         max=1024,
         soft_max=64,
     )
+    newton: BoolProperty(
+        name="Newton Final Phase",
+        description="The optimizer's final phase takes projected Newton steps, with 12 "
+        "iterations instead of 4: lower distortion (most of all on limbs), several times slower",
+        default=False,
+    )
     radius: FloatProperty(
         name="Radius", description="Radius of the sphere in the shape key", default=1.0, min=1e-6
     )
@@ -295,6 +301,8 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
                 energy=energy,
                 area_weight=area_weight,
                 threads=int(self.threads),
+                newton=bool(self.newton),
+                relax_sweeps=12 if self.newton else None,
                 ignore_unreferenced=self.ignore_loose,
                 progress=progress,
             )
