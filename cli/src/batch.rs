@@ -32,11 +32,12 @@ use std::process::{Command, ExitCode, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use clap::{Parser, ValueEnum};
+use clap::Parser;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{Value, json};
 
-use spherize::{Energy, Mesh, Method, Options, ValidateOptions};
+use spherize::{Mesh, Options, ValidateOptions};
+use spherize_cli::args::MapArgs;
 use spherize_cli::io::{self, Format, ReadOptions};
 use spherize_cli::json as sj;
 
@@ -80,59 +81,16 @@ struct BatchCli {
     #[arg(long, hide = true)]
     rows_only: bool,
 
-    /// Method of every map
-    #[arg(long, value_enum, default_value_t = MethodArg::Curvature)]
-    method: MethodArg,
-
-    /// Step 2: largest Hausdorff distance of the simplification (fraction of the diagonal)
-    #[arg(long, value_name = "F")]
-    err: Option<f64>,
-
-    /// The optimizer's energy
-    #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
-    energy: EnergyArg,
-
-    /// Weight of area against angles, overriding the energy's own
-    #[arg(long, value_name = "W", allow_negative_numbers = true)]
-    area_weight: Option<f64>,
-
-    /// Iterations of the optimizer's final phase [default: 4]
-    #[arg(long, value_name = "N")]
-    relax_sweeps: Option<u32>,
-
-    /// The final phase takes projected Newton steps (lower distortion, slower)
-    #[arg(long)]
-    newton: bool,
+    #[command(flatten)]
+    map: MapArgs,
 
     /// Threads of each map's optimizer [default: the cores divided by the jobs, at least 1]
     #[arg(long, value_name = "N")]
     threads: Option<u32>,
 
-    /// Merge vertices with identical positions in every format
-    #[arg(long)]
-    weld: bool,
-
-    /// Accept vertices used by no face
-    #[arg(long)]
-    ignore_unreferenced: bool,
-
     /// Print nothing but errors (no progress bar, no closing line)
     #[arg(short, long)]
     quiet: bool,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum MethodArg {
-    Curvature,
-    Alexa,
-    Radial,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum EnergyArg {
-    Balanced,
-    Conformal,
-    Authalic,
 }
 
 /// The columns of the summary, in order (CSV header, JSON keys).
@@ -184,28 +142,10 @@ pub fn main(args: Vec<OsString>) -> ExitCode {
 
 fn options(cli: &BatchCli, threads: u32) -> Result<Options, String> {
     let mut o = Options {
-        method: match cli.method {
-            MethodArg::Curvature => Method::Curvature,
-            MethodArg::Alexa => Method::Alexa,
-            MethodArg::Radial => Method::Radial,
-        },
-        energy: match cli.energy {
-            EnergyArg::Balanced => Energy::Balanced,
-            EnergyArg::Conformal => Energy::Conformal,
-            EnergyArg::Authalic => Energy::Authalic,
-        },
-        area_weight: cli.area_weight,
-        newton: cli.newton,
         threads,
-        ignore_unreferenced: cli.ignore_unreferenced,
         ..Options::default()
     };
-    if let Some(e) = cli.err {
-        o.err = e;
-    }
-    if let Some(n) = cli.relax_sweeps {
-        o.relax_sweeps = n;
-    }
+    cli.map.apply(&mut o);
     o.validate()
         .map_err(|e| format!("invalid option: {}", e.message))?;
     Ok(o)
@@ -213,36 +153,12 @@ fn options(cli: &BatchCli, threads: u32) -> Result<Options, String> {
 
 /// The arguments of the single-file command that reproduce these options.
 fn child_args(cli: &BatchCli, threads: u32) -> Vec<String> {
-    let mut a = vec![
-        "--method".to_string(),
-        format!("{:?}", cli.method).to_ascii_lowercase(),
-        "--energy".to_string(),
-        format!("{:?}", cli.energy).to_ascii_lowercase(),
+    let mut a = cli.map.to_args();
+    a.extend([
         "--threads".to_string(),
         threads.to_string(),
         "--quiet".to_string(),
-    ];
-    if let Some(e) = cli.err {
-        a.push("--err".into());
-        a.push(format!("{e:?}"));
-    }
-    if let Some(w) = cli.area_weight {
-        a.push("--area-weight".into());
-        a.push(format!("{w:?}"));
-    }
-    if let Some(n) = cli.relax_sweeps {
-        a.push("--relax-sweeps".into());
-        a.push(n.to_string());
-    }
-    if cli.newton {
-        a.push("--newton".into());
-    }
-    if cli.weld {
-        a.push("--weld".into());
-    }
-    if cli.ignore_unreferenced {
-        a.push("--ignore-unreferenced".into());
-    }
+    ]);
     a
 }
 
@@ -631,7 +547,7 @@ fn run(cli: &BatchCli) -> Result<u8, (u8, String)> {
                     let job = &jobs[i];
                     let t = Instant::now();
                     let r = match (!cli.force && job.clash.is_none())
-                        .then(|| completed(job, opts, cli.weld))
+                        .then(|| completed(job, opts, cli.map.weld))
                         .flatten()
                     {
                         Some(report) => {

@@ -1,8 +1,9 @@
-//! The library side of the `spherize` command: mesh readers and writers
-//! ([`io`]), spherical texture coordinates ([`uv`]), the distortion picture
+//! The library side of the `spherize` command: the options it shares with
+//! `spherize batch` ([`args`]), mesh readers and writers ([`io`]), spherical texture coordinates ([`uv`]), the distortion picture
 //! ([`render`]) and the JSON form of a run's report ([`json`]). Other tools
 //! of the project reuse these.
 
+pub mod args;
 pub mod io;
 pub mod json;
 pub mod render;

@@ -13,9 +13,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
 
 use spherize::ffi::SPHERIZE_MAX_THREADS as MAX_THREADS;
-use spherize::{
-    Curvature, Energy, Mesh, Method, Options, Progress, Stage, Status, ValidateOptions,
-};
+use spherize::{Curvature, Mesh, Method, Options, Progress, Stage, Status, ValidateOptions};
+use spherize_cli::args::MapArgs;
 use spherize_cli::io::{self, Format, MeshFile, ReadError, ReadOptions};
 use spherize_cli::{json, render, uv};
 
@@ -53,14 +52,8 @@ struct Cli {
     #[arg(short, long, value_name = "OUTPUT")]
     output: Option<PathBuf>,
 
-    /// Method: the paper's curvature-driven one, or a baseline
-    #[arg(long, value_enum, default_value_t = MethodArg::Curvature)]
-    method: MethodArg,
-
-    /// Step 2: largest Hausdorff distance of the simplification, as a fraction of the
-    /// bounding-box diagonal (0 to 1)
-    #[arg(long, value_name = "F", default_value_t = Options::default().err)]
-    err: f64,
+    #[command(flatten)]
+    map: MapArgs,
 
     /// Step 3: flattening iterations per round
     #[arg(long, value_name = "N", default_value_t = Options::default().iterations)]
@@ -73,25 +66,6 @@ struct Cli {
     /// Step 3: curvature that picks the vertices to move: k (eq. 1) or ks (eq. 3)
     #[arg(long, value_enum, default_value_t = CurvatureArg::Ks)]
     curvature: CurvatureArg,
-
-    /// Step 5 and after: what the optimizer of the sphere embedding minimizes: angle and area
-    /// distortion together (area weight 0.75), angles only (0), or area (0.97)
-    #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
-    energy: EnergyArg,
-
-    /// Weight of area against angles in the optimizer's energy, from 0 (angles only) to 1
-    /// (area only), overriding the energy's own [default: the energy's]
-    #[arg(long, value_name = "W", allow_negative_numbers = true)]
-    area_weight: Option<f64>,
-
-    /// After step 5: iterations of the optimizer's final phase on the full mesh; 0: none
-    #[arg(long, value_name = "N", default_value_t = Options::default().relax_sweeps)]
-    relax_sweeps: u32,
-
-    /// The final phase takes projected Newton steps: lower distortion for the same
-    /// --relax-sweeps (most of all on long limbs), each iteration several times slower
-    #[arg(long)]
-    newton: bool,
 
     /// Threads of the optimizer (step 5 and after), at most 1024; 0: one per core. The map is
     /// the same, bit for bit, for any number
@@ -116,37 +90,15 @@ struct Cli {
     #[arg(long)]
     uv: bool,
 
-    /// Merge vertices with identical positions in every format (STL always is welded)
-    #[arg(long)]
-    weld: bool,
-
-    /// Accept vertices used by no face (mapped radially) instead of refusing the mesh
-    #[arg(long)]
-    ignore_unreferenced: bool,
-
     /// Print nothing on success (errors still go to stderr)
     #[arg(short, long)]
     quiet: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
-enum MethodArg {
-    Curvature,
-    Alexa,
-    Radial,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
 enum CurvatureArg {
     K,
     Ks,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum EnergyArg {
-    Balanced,
-    Conformal,
-    Authalic,
 }
 
 /// A failure, with its exit code.
@@ -228,31 +180,17 @@ fn stage_name(s: Stage) -> &'static str {
 }
 
 fn options(cli: &Cli) -> Result<Options, Failure> {
-    let opts = Options {
-        method: match cli.method {
-            MethodArg::Curvature => Method::Curvature,
-            MethodArg::Alexa => Method::Alexa,
-            MethodArg::Radial => Method::Radial,
-        },
-        err: cli.err,
+    let mut opts = Options {
         iterations: cli.iterations,
         dist: cli.dist,
         curvature: match cli.curvature {
             CurvatureArg::K => Curvature::K,
             CurvatureArg::Ks => Curvature::Ks,
         },
-        energy: match cli.energy {
-            EnergyArg::Balanced => Energy::Balanced,
-            EnergyArg::Conformal => Energy::Conformal,
-            EnergyArg::Authalic => Energy::Authalic,
-        },
-        area_weight: cli.area_weight,
-        relax_sweeps: cli.relax_sweeps,
-        newton: cli.newton,
         threads: cli.threads,
-        ignore_unreferenced: cli.ignore_unreferenced,
         ..Options::default()
     };
+    cli.map.apply(&mut opts);
     opts.validate()
         .map_err(|e| Failure::Usage(format!("invalid option: {}", e.message)))?;
     // The C API's bound (spherize_options.threads), with its message.
@@ -416,7 +354,7 @@ fn resolve_input(cli: &Cli) -> Result<Input, Failure> {
                 render: cli.render.clone(),
             };
             check_outputs(&outputs)?;
-            let read = io::read_mesh(path, &ReadOptions { weld: cli.weld })
+            let read = io::read_mesh(path, &ReadOptions { weld: cli.map.weld })
                 .map_err(|e| Failure::Input(e.to_string()))?;
             (path.display().to_string(), read, outputs, None)
         }
@@ -443,7 +381,7 @@ fn resolve_input(cli: &Cli) -> Result<Input, Failure> {
                 welded: 0,
                 polygons: 0,
             };
-            if cli.weld {
+            if cli.map.weld {
                 io::weld(&mut read);
             }
             fs::create_dir_all(&dir)

@@ -216,7 +216,8 @@ def run(
       across meshes).
     - ``options``: the command's per-map options by name, e.g. ``method="alexa"``,
       ``energy="conformal"``, ``area_weight=0.5``, ``err=0.02``, ``weld=True``,
-      ``ignore_unreferenced=True``, ``force=True`` (map again even when complete).
+      ``ignore_unreferenced=True``, ``relax_sweeps=12``, ``newton=True``, ``force=True``
+      (map again even when complete).
     """
     paths = collect(inputs)
     if not paths:
