@@ -77,7 +77,7 @@ set(_expect_stanford-bunny-holes SPHERIZE_OPEN_BOUNDARY)
 # both orders: a fold, whose edges are shared by more than two faces.
 set(_expect_suzanne-open-nonmanifold SPHERIZE_NON_MANIFOLD_EDGE)
 set(_expect_teapot-open-4-parts SPHERIZE_OPEN_BOUNDARY)
-set(_methods curvature alexa radial)
+set(_methods curvature alexa radial newton)
 set(_harness $<TARGET_FILE:spherize_harness>)
 
 # The generated hard shapes, written by the Rust example (17 significant digits).

@@ -4,7 +4,7 @@
 //
 // One translation unit on purpose: CGAL is header-only and slow to compile.
 //
-//   spherize_harness map FILE [--methods curvature,alexa,radial]
+//   spherize_harness map FILE [--methods curvature,alexa,radial,newton]
 //   spherize_harness invalid FILE --expect SPHERIZE_STATUS_NAME|ANY
 //   spherize_harness simplify FILE [--err E] [--samples PER_FACE]
 //   spherize_harness bench [--err E] FILE...     (peer comparison, prints a table)
@@ -419,13 +419,16 @@ struct Topology {
   int orientation = 0;  // +1 outward, -1 inward (CGAL is_outward_oriented)
 };
 
-// Checks one method on a valid mesh.
-void run_method(const Input& in, const Topology& topo, uint32_t method, const char* mname) {
+// Checks one method on a valid mesh (with these flags and final-phase iterations; 0: the default).
+void run_method(const Input& in, const Topology& topo, uint32_t method, const char* mname, uint32_t flags = 0,
+                uint32_t relax_sweeps = 0) {
   std::printf("%s / %s\n", in.name.c_str(), mname);
   const size_t V = in.V(), F = in.F();
   spherize_options opt;
   spherize_options_init(&opt, sizeof opt);
   opt.method = method;
+  opt.flags = flags;
+  opt.relax_sweeps = relax_sweeps;
   spherize_report rep;
   std::memset(&rep, 0, sizeof rep);
   rep.struct_size = sizeof rep;
@@ -608,6 +611,8 @@ int cmd_map(const std::string& path, const std::string& methods) {
     if (m == "curvature") run_method(in, topo, SPHERIZE_METHOD_CURVATURE, "curvature");
     else if (m == "alexa") run_method(in, topo, SPHERIZE_METHOD_ALEXA, "alexa");
     else if (m == "radial") run_method(in, topo, SPHERIZE_METHOD_RADIAL, "radial");
+    // the curvature method with the Newton final phase, 12 iterations (docs/results.md's runs)
+    else if (m == "newton") run_method(in, topo, SPHERIZE_METHOD_CURVATURE, "newton", SPHERIZE_FLAG_NEWTON, 12);
     else {
       std::printf("error: unknown method '%s'\n", m.c_str());
       return 2;
@@ -908,7 +913,7 @@ int cmd_list(const std::string& dir, const std::vector<std::string>& names) {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: spherize_harness map FILE [--methods curvature,alexa,radial]\n"
+               "usage: spherize_harness map FILE [--methods curvature,alexa,radial,newton]\n"
                "       spherize_harness invalid FILE --expect STATUS_NAME|ANY\n"
                "       spherize_harness simplify FILE [--err E] [--samples PER_FACE]\n"
                "       spherize_harness bench [--err E] FILE...\n"

@@ -577,6 +577,16 @@ static void test_map_success(void) {
            spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, &r), SPHERIZE_OK, NULL);
     CHECK(is_sphere_map(&m, out2, 1));
     CHECK(r.optimize_iterations == 0 && r.relax_moves == 0);
+    /* SPHERIZE_FLAG_NEWTON: the final phase takes Newton steps, still bijective */
+    CHECK(SPHERIZE_FLAG_NEWTON == 8);
+    spherize_options_init(&o, sizeof o);
+    o.flags = SPHERIZE_FLAG_NEWTON;
+    o.relax_sweeps = 12;
+    r = sentinel_report();
+    EXPECT("map cube, NEWTON", spherize_map(m.pos, 0, m.nv, m.tri, m.nt, &o, out2, &r),
+           SPHERIZE_OK, NULL);
+    CHECK(is_sphere_map(&m, out2, 1));
+    CHECK(r.optimize_iterations <= 12);
     /* relax_sweeps bounds the iterations of the final phase */
     {
         static const uint32_t sweeps[] = {1, 2, 3, 12};
