@@ -20,6 +20,7 @@
 
 use glam::DVec3;
 
+use super::cg::{self, Buffers};
 use super::energy::{FaceRef, Weights, face_energy, face_gradient};
 use super::guard::{positive, unit};
 use super::{FixedMesh, Topology, corner_of};
@@ -34,28 +35,7 @@ const CG_TOLERANCE: f64 = 1e-2;
 /// Halvings of the step before the global step gives up.
 const HALVINGS: u32 = 10;
 
-/// Sums in chunks of this many terms, the chunks' sums then added in
-/// order: the same result for any number of threads.
-const CHUNK: usize = 4096;
-
-/// A sum that does not depend on how the work is split among threads.
-pub(super) fn sum(x: &[f64]) -> f64 {
-    x.par_chunks(CHUNK)
-        .map(|c| c.iter().sum::<f64>())
-        .collect::<Vec<f64>>()
-        .iter()
-        .sum()
-}
-
-/// The dot product of two vector fields, as [`sum`].
-pub(super) fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
-    a.par_chunks(CHUNK)
-        .zip(b.par_chunks(CHUNK))
-        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>())
-        .collect::<Vec<f64>>()
-        .iter()
-        .sum()
-}
+pub(super) use super::cg::{dot, sum};
 
 /// Buffers and the state that carries from one step to the next.
 pub struct Global {
@@ -66,10 +46,9 @@ pub struct Global {
     fg: Vec<[DVec3; 3]>,
     x: Vec<DVec3>,
     g: Vec<DVec3>,
-    r: Vec<DVec3>,
-    z: Vec<DVec3>,
+    cg: Buffers<DVec3>,
+    /// The direction of the step.
     p: Vec<DVec3>,
-    ap: Vec<DVec3>,
     trial: Vec<DVec3>,
     /// The last accepted step length (the next starts at most at 4 times it).
     t_last: f64,
@@ -88,10 +67,8 @@ impl Global {
             fg: vec![[DVec3::ZERO; 3]; tris.len()],
             x: z.clone(),
             g: z.clone(),
-            r: z.clone(),
-            z: z.clone(),
+            cg: Buffers::new(n, DVec3::ZERO),
             p: z.clone(),
-            ap: z.clone(),
             trial: z,
             t_last: f64::INFINITY,
         }
@@ -112,56 +89,17 @@ impl Global {
     /// Solves `(L + eps I) x = g` by Jacobi-preconditioned conjugate
     /// gradients, from the previous solution.
     fn solve(&mut self) {
-        let Global {
-            nb,
-            x,
-            g,
-            r,
-            z,
-            p,
-            ap,
-            ..
-        } = self;
-        let (offsets, nbrs) = (nb.offsets(), nb.flat());
+        let (offsets, nbrs) = (self.nb.offsets(), self.nb.flat());
         let diag = |v: usize| (offsets[v + 1] - offsets[v]) as f64 + EPS;
-        Self::apply(offsets, nbrs, x, ap);
-        let bnorm = dot(g, g).sqrt();
-        r.par_iter_mut()
-            .zip(z.par_iter_mut())
-            .zip(p.par_iter_mut())
-            .enumerate()
-            .for_each(|(v, ((r, z), p))| {
-                *r = g[v] - ap[v];
-                *z = *r / diag(v);
-                *p = *z;
-            });
-        let mut rz = dot(r, z);
-        for _ in 0..CG_ITERATIONS {
-            if !(dot(r, r).sqrt() > CG_TOLERANCE * bnorm) {
-                break;
-            }
-            Self::apply(offsets, nbrs, p, ap);
-            let pap = dot(p, ap);
-            if !(pap > 0.0) {
-                break;
-            }
-            let alpha = rz / pap;
-            x.par_iter_mut()
-                .zip(r.par_iter_mut())
-                .zip(z.par_iter_mut())
-                .enumerate()
-                .for_each(|(v, ((x, r), z))| {
-                    *x += alpha * p[v];
-                    *r -= alpha * ap[v];
-                    *z = *r / diag(v);
-                });
-            let rz_next = dot(r, z);
-            let beta = rz_next / rz;
-            rz = rz_next;
-            p.par_iter_mut()
-                .zip(z.par_iter())
-                .for_each(|(p, z)| *p = *z + beta * *p);
-        }
+        cg::solve(
+            |x, y| Self::apply(offsets, nbrs, x, y),
+            |v, r| r / diag(v),
+            &self.g,
+            &mut self.x,
+            &mut self.cg,
+            CG_ITERATIONS,
+            CG_TOLERANCE,
+        );
     }
 
     /// One step of every vertex. `sphere` holds a valid embedding (every
@@ -178,36 +116,13 @@ impl Global {
     ) -> (bool, f64) {
         let tris = mesh.tris();
         let pos: &[DVec3] = sphere;
-        self.fe
-            .par_iter_mut()
-            .zip(self.fg.par_iter_mut())
-            .zip(tris.par_iter().zip(refs.par_iter()))
-            .for_each(
-                |((e, g), (t, r))| match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
-                    Some((fe, fg)) => {
-                        *e = fe;
-                        *g = fg;
-                    }
-                    None => *e = f64::INFINITY,
-                },
-            );
-        let e0 = sum(&self.fe);
+        let e0 = face_gradients(tris, pos, refs, w, &mut self.fe, &mut self.fg);
         if !e0.is_finite() {
             // A face positive by the exact test but not in floating
             // point: no gradient step can be trusted around it.
             return (false, f64::INFINITY);
         }
-        {
-            let fg = &self.fg;
-            self.g.par_iter_mut().enumerate().for_each(|(v, g)| {
-                let mut acc = DVec3::ZERO;
-                for &f in mesh.faces_of(v as u32) {
-                    acc += fg[f as usize][corner_of(mesh.tri(f), v as u32)];
-                }
-                let q = pos[v];
-                *g = acc - acc.dot(q) * q;
-            });
-        }
+        tangent_gradient(mesh, pos, &self.fg, &mut self.g);
         self.solve();
         // The direction: -X, tangent at each vertex.
         self.p
@@ -249,6 +164,49 @@ impl Global {
             }
         }
     }
+}
+
+/// The energy of every face at `pos` into `fe` (infinite where it is not
+/// positive) and its gradient at the corners into `fg`; returns their sum.
+pub(super) fn face_gradients(
+    tris: &[[u32; 3]],
+    pos: &[DVec3],
+    refs: &[FaceRef],
+    w: Weights,
+    fe: &mut [f64],
+    fg: &mut [[DVec3; 3]],
+) -> f64 {
+    fe.par_iter_mut()
+        .zip(fg.par_iter_mut())
+        .zip(tris.par_iter().zip(refs.par_iter()))
+        .for_each(
+            |((e, g), (t, r))| match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
+                Some((fe, fg)) => {
+                    *e = fe;
+                    *g = fg;
+                }
+                None => *e = f64::INFINITY,
+            },
+        );
+    sum(fe)
+}
+
+/// The gradient of the mesh's energy at each vertex from its faces' `fg`,
+/// projected on the tangent plane.
+pub(super) fn tangent_gradient(
+    mesh: &FixedMesh,
+    pos: &[DVec3],
+    fg: &[[DVec3; 3]],
+    g: &mut [DVec3],
+) {
+    g.par_iter_mut().enumerate().for_each(|(v, g)| {
+        let mut acc = DVec3::ZERO;
+        for &f in mesh.faces_of(v as u32) {
+            acc += fg[f as usize][corner_of(mesh.tri(f), v as u32)];
+        }
+        let q = pos[v];
+        *g = acc - acc.dot(q) * q;
+    });
 }
 
 /// The energy of the mesh at `pos` (infinite if a face is not positive),

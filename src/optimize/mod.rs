@@ -29,6 +29,7 @@
 //! `conformal` 0, `authalic` 0.97) and `area_weight` overrides it. Both terms
 //! are barriers (infinite for a degenerate triangle), so needles cost.
 
+pub mod cg;
 pub mod energy;
 pub mod global;
 pub mod guard;
@@ -528,6 +529,28 @@ mod tests {
             .sum()
     }
 
+    /// The map of `s` before the final phase, its PCA-normalized positions
+    /// and its outward triangles (what the final phase starts from).
+    fn before_final_phase(s: &shapes::Shape) -> (Vec<DVec3>, Vec<DVec3>, Vec<[u32; 3]>) {
+        let opts = Options {
+            relax_sweeps: 0,
+            ..Options::default()
+        };
+        let sphere = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none())
+            .unwrap()
+            .sphere;
+        let mut reference = s.positions.clone();
+        crate::normalize::pca_normalize(&mut reference, None);
+        let tris = crate::mesh::Mesh::new(
+            s.positions.clone(),
+            s.triangles.clone(),
+            &crate::mesh::ValidateOptions::default(),
+        )
+        .unwrap()
+        .outward_triangles();
+        (sphere, reference, tris)
+    }
+
     #[test]
     fn the_map_is_the_same_for_any_thread_count() {
         let s = shapes::bent_dumbbell(3);
@@ -555,23 +578,7 @@ mod tests {
     #[test]
     fn the_final_phase_keeps_every_face_positive_and_lowers_the_energy() {
         for s in [shapes::twisted_starfish(3), shapes::bent_dumbbell(3)] {
-            // The map before the final phase, and the references of its faces.
-            let opts = Options {
-                relax_sweeps: 0,
-                ..Options::default()
-            };
-            let mut sphere = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none())
-                .unwrap()
-                .sphere;
-            let mut reference = s.positions.clone();
-            crate::normalize::pca_normalize(&mut reference, None);
-            let tris = crate::mesh::Mesh::new(
-                s.positions.clone(),
-                s.triangles.clone(),
-                &crate::mesh::ValidateOptions::default(),
-            )
-            .unwrap()
-            .outward_triangles();
+            let (mut sphere, reference, tris) = before_final_phase(&s);
             let o = OptimizeOptions::default();
             let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
             let w = Weights::from_area_weight(o.area_weight);
@@ -601,22 +608,7 @@ mod tests {
     #[test]
     fn newton_steps_keep_every_face_positive_go_lower_and_do_not_depend_on_threads() {
         for s in [shapes::twisted_starfish(3), shapes::bent_dumbbell(3)] {
-            let opts = Options {
-                relax_sweeps: 0,
-                ..Options::default()
-            };
-            let start = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none())
-                .unwrap()
-                .sphere;
-            let mut reference = s.positions.clone();
-            crate::normalize::pca_normalize(&mut reference, None);
-            let tris = crate::mesh::Mesh::new(
-                s.positions.clone(),
-                s.triangles.clone(),
-                &crate::mesh::ValidateOptions::default(),
-            )
-            .unwrap()
-            .outward_triangles();
+            let (start, reference, tris) = before_final_phase(&s);
             let run = |newton: bool, threads: u32| {
                 let o = OptimizeOptions {
                     newton,

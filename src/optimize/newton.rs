@@ -35,8 +35,9 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+use super::cg::{self, Buffers, dot, sum};
 use super::energy::{FaceRef, Weights, face_gradient};
-use super::global::{max_step, search};
+use super::global::{face_gradients, max_step, search, tangent_gradient};
 use super::{FixedMesh, Topology, corner_of};
 use crate::adjacency::Neighbours;
 
@@ -47,8 +48,6 @@ const CG_TOLERANCE: f64 = 1e-3;
 const FD_STEP: f64 = 1e-4;
 /// The regularization `mu`, relative to the mean diagonal entry of `H`.
 const MU: f64 = 1e-6;
-/// Sums in chunks of this many terms (the same result for any number of threads).
-const CHUNK: usize = 4096;
 
 /// Position of entry `(a, b)`, `a <= b`, in the upper triangle of a 6x6 matrix (row by row).
 #[inline]
@@ -319,23 +318,6 @@ fn block(h: &[f64; 21], i: usize, k: usize) -> [[f64; 2]; 2] {
     ]
 }
 
-fn dot2(a: &[DVec2], b: &[DVec2]) -> f64 {
-    a.par_chunks(CHUNK)
-        .zip(b.par_chunks(CHUNK))
-        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>())
-        .collect::<Vec<f64>>()
-        .iter()
-        .sum()
-}
-
-fn sum(x: &[f64]) -> f64 {
-    x.par_chunks(CHUNK)
-        .map(|c| c.iter().sum::<f64>())
-        .collect::<Vec<f64>>()
-        .iter()
-        .sum()
-}
-
 /// Buffers of the Newton step, reused from one step to the next.
 pub struct Newton {
     /// The neighbours of each vertex; the assembled matrix has one 2x2
@@ -348,14 +330,12 @@ pub struct Newton {
     fe: Vec<f64>,
     fg: Vec<[DVec3; 3]>,
     g3: Vec<DVec3>,
-    g: Vec<DVec2>,
+    /// The right-hand side: minus the gradient in tangent coordinates.
+    rhs: Vec<DVec2>,
     /// Inverses of the diagonal blocks `(a, b, c)` of `[[a, b], [b, c]]`.
     dinv: Vec<[f64; 3]>,
     x: Vec<DVec2>,
-    r: Vec<DVec2>,
-    z: Vec<DVec2>,
-    p: Vec<DVec2>,
-    ap: Vec<DVec2>,
+    cg: Buffers<DVec2>,
     dir: Vec<DVec3>,
     trial: Vec<DVec3>,
 }
@@ -374,13 +354,10 @@ impl Newton {
             fe: vec![0.0; f],
             fg: vec![[DVec3::ZERO; 3]; f],
             g3: vec![DVec3::ZERO; n],
-            g: z2.clone(),
+            rhs: z2.clone(),
             dinv: vec![[0.0; 3]; n],
-            x: z2.clone(),
-            r: z2.clone(),
-            z: z2.clone(),
-            p: z2.clone(),
-            ap: z2,
+            x: z2,
+            cg: Buffers::new(n, DVec2::ZERO),
             dir: vec![DVec3::ZERO; n],
             trial: vec![DVec3::ZERO; n],
         }
@@ -461,20 +438,7 @@ impl Newton {
             .par_iter_mut()
             .zip(pos.par_iter())
             .for_each(|(b, &p)| *b = tangent_basis(p));
-        self.fe
-            .par_iter_mut()
-            .zip(self.fg.par_iter_mut())
-            .zip(tris.par_iter().zip(refs.par_iter()))
-            .for_each(
-                |((e, g), (t, r))| match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
-                    Some((fe, fg)) => {
-                        *e = fe;
-                        *g = fg;
-                    }
-                    None => *e = f64::INFINITY,
-                },
-            );
-        let e0 = sum(&self.fe);
+        let e0 = face_gradients(tris, pos, refs, w, &mut self.fe, &mut self.fg);
         if !e0.is_finite() {
             return (false, f64::INFINITY);
         }
@@ -492,21 +456,12 @@ impl Newton {
                     w,
                 )
             });
+        tangent_gradient(mesh, pos, &self.fg, &mut self.g3);
         {
-            let fg = &self.fg;
-            self.g3
-                .par_iter_mut()
-                .zip(self.g.par_iter_mut())
-                .enumerate()
-                .for_each(|(v, (g3, g))| {
-                    let mut acc = DVec3::ZERO;
-                    for &f in mesh.faces_of(v as u32) {
-                        acc += fg[f as usize][corner_of(mesh.tri(f), v as u32)];
-                    }
-                    let q = pos[v];
-                    *g3 = acc - acc.dot(q) * q;
-                    *g = DVec2::new(acc.dot(basis[v][0]), acc.dot(basis[v][1]));
-                });
+            let (g3, basis) = (&self.g3, &self.basis);
+            self.rhs.par_iter_mut().enumerate().for_each(|(v, b)| {
+                *b = -DVec2::new(g3[v].dot(basis[v][0]), g3[v].dot(basis[v][1]));
+            });
         }
         // mu, then the assembled matrix and the inverses of its diagonal blocks.
         let hess = &self.hess;
@@ -540,7 +495,7 @@ impl Newton {
                 .enumerate()
                 .for_each(|(v, d)| *d = x[v].x * basis[v][0] + x[v].y * basis[v][1]);
         }
-        let slope = super::global::dot(&self.g3, &self.dir);
+        let slope = dot(&self.g3, &self.dir);
         if !(slope < 0.0) {
             return (false, e0);
         }
@@ -566,59 +521,20 @@ impl Newton {
     /// Solves `(H + mu I) x = -g` from zero by conjugate gradients with the
     /// inverse diagonal blocks as preconditioner, at most `CG_ITERATIONS`.
     fn solve(&mut self) {
-        let Newton {
-            nb,
-            off,
-            diag,
-            g,
-            dinv,
-            x,
-            r,
-            z,
-            p,
-            ap,
-            ..
-        } = self;
-        let precondition =
-            |r: DVec2, d: &[f64; 3]| DVec2::new(d[0] * r.x + d[1] * r.y, d[1] * r.x + d[2] * r.y);
-        x.par_iter_mut().for_each(|x| *x = DVec2::ZERO);
-        r.par_iter_mut()
-            .zip(z.par_iter_mut())
-            .zip(p.par_iter_mut())
-            .enumerate()
-            .for_each(|(v, ((r, z), p))| {
-                *r = -g[v];
-                *z = precondition(*r, &dinv[v]);
-                *p = *z;
-            });
-        let bnorm = dot2(r, r).sqrt();
-        let mut rz = dot2(r, z);
-        for _ in 0..CG_ITERATIONS {
-            if !(dot2(r, r).sqrt() > CG_TOLERANCE * bnorm) {
-                break;
-            }
-            Self::apply(nb, off, diag, p, ap);
-            let pap = dot2(p, ap);
-            if !(pap > 0.0) {
-                break;
-            }
-            let alpha = rz / pap;
-            x.par_iter_mut()
-                .zip(r.par_iter_mut())
-                .zip(z.par_iter_mut())
-                .enumerate()
-                .for_each(|(v, ((x, r), z))| {
-                    *x += alpha * p[v];
-                    *r -= alpha * ap[v];
-                    *z = precondition(*r, &dinv[v]);
-                });
-            let rz_next = dot2(r, z);
-            let beta = rz_next / rz;
-            rz = rz_next;
-            p.par_iter_mut()
-                .zip(z.par_iter())
-                .for_each(|(p, z)| *p = *z + beta * *p);
-        }
+        let (nb, off, diag, dinv) = (&self.nb, &self.off, &self.diag, &self.dinv);
+        self.x.par_iter_mut().for_each(|x| *x = DVec2::ZERO);
+        cg::solve(
+            |x, y| Self::apply(nb, off, diag, x, y),
+            |v, r| {
+                let d = &dinv[v];
+                DVec2::new(d[0] * r.x + d[1] * r.y, d[1] * r.x + d[2] * r.y)
+            },
+            &self.rhs,
+            &mut self.x,
+            &mut self.cg,
+            CG_ITERATIONS,
+            CG_TOLERANCE,
+        );
     }
 }
 

@@ -1,0 +1,168 @@
+//! Preconditioned conjugate gradients on one small vector per vertex: the
+//! solver of the global step's smoothing ([`super::global`], 3D vectors)
+//! and of the Newton system ([`super::newton`], tangent coordinates). Every
+//! sum is taken in fixed chunks, so the result does not depend on the
+//! number of threads.
+
+use std::ops::{Add, AddAssign, Mul, Sub, SubAssign};
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+/// Sums in chunks of this many terms, the chunks' sums then added in
+/// order: the same result for any number of threads.
+const CHUNK: usize = 4096;
+
+/// A vector per vertex: what the solver needs of it.
+pub trait Field:
+    Copy
+    + Send
+    + Sync
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<f64, Output = Self>
+    + AddAssign
+    + SubAssign
+{
+    fn dot(self, other: Self) -> f64;
+}
+
+impl Field for DVec2 {
+    #[inline]
+    fn dot(self, other: Self) -> f64 {
+        DVec2::dot(self, other)
+    }
+}
+
+impl Field for DVec3 {
+    #[inline]
+    fn dot(self, other: Self) -> f64 {
+        DVec3::dot(self, other)
+    }
+}
+
+/// A sum that does not depend on how the work is split among threads.
+pub fn sum(x: &[f64]) -> f64 {
+    x.par_chunks(CHUNK)
+        .map(|c| c.iter().sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum()
+}
+
+/// The dot product of two fields, as [`sum`].
+pub fn dot<V: Field>(a: &[V], b: &[V]) -> f64 {
+    a.par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum()
+}
+
+/// The solver's work vectors (one entry per vertex each).
+pub struct Buffers<V> {
+    r: Vec<V>,
+    z: Vec<V>,
+    p: Vec<V>,
+    ap: Vec<V>,
+}
+
+impl<V: Field> Buffers<V> {
+    pub fn new(n: usize, zero: V) -> Self {
+        Buffers {
+            r: vec![zero; n],
+            z: vec![zero; n],
+            p: vec![zero; n],
+            ap: vec![zero; n],
+        }
+    }
+}
+
+/// Solves `A x = b` from the `x` given (a warm start), with `apply(x, y)`
+/// writing `y = A x` and `precondition(v, r)` the preconditioner's action
+/// at vertex `v`: at most `iterations` steps, stopping when the residual is
+/// at most `tolerance` times `|b|` or the curvature `p.Ap` is not positive.
+pub fn solve<V: Field>(
+    apply: impl Fn(&[V], &mut [V]),
+    precondition: impl Fn(usize, V) -> V + Sync,
+    b: &[V],
+    x: &mut [V],
+    bufs: &mut Buffers<V>,
+    iterations: usize,
+    tolerance: f64,
+) {
+    let Buffers { r, z, p, ap } = bufs;
+    apply(x, ap);
+    let bnorm = dot(b, b).sqrt();
+    r.par_iter_mut()
+        .zip(z.par_iter_mut())
+        .zip(p.par_iter_mut())
+        .enumerate()
+        .for_each(|(v, ((r, z), p))| {
+            *r = b[v] - ap[v];
+            *z = precondition(v, *r);
+            *p = *z;
+        });
+    let mut rz = dot(r, z);
+    for _ in 0..iterations {
+        if !(dot(r, r).sqrt() > tolerance * bnorm) {
+            break;
+        }
+        apply(p, ap);
+        let pap = dot(p, ap);
+        if !(pap > 0.0) {
+            break;
+        }
+        let alpha = rz / pap;
+        x.par_iter_mut()
+            .zip(r.par_iter_mut())
+            .zip(z.par_iter_mut())
+            .enumerate()
+            .for_each(|(v, ((x, r), z))| {
+                *x += p[v] * alpha;
+                *r -= ap[v] * alpha;
+                *z = precondition(v, *r);
+            });
+        let rz_next = dot(r, z);
+        let beta = rz_next / rz;
+        rz = rz_next;
+        p.par_iter_mut()
+            .zip(z.par_iter())
+            .for_each(|(p, z)| *p = *z + *p * beta);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_small_system_from_a_warm_start() {
+        // A = tridiagonal (4, -1) on 50 vertices, 2D vectors; b = A x_true.
+        let n = 50;
+        let apply = |x: &[DVec2], y: &mut [DVec2]| {
+            for v in 0..n {
+                let mut acc = x[v] * 4.0;
+                if v > 0 {
+                    acc -= x[v - 1];
+                }
+                if v + 1 < n {
+                    acc -= x[v + 1];
+                }
+                y[v] = acc;
+            }
+        };
+        let truth: Vec<DVec2> = (0..n)
+            .map(|v| DVec2::new(v as f64, 1.0 - v as f64))
+            .collect();
+        let mut b = vec![DVec2::ZERO; n];
+        apply(&truth, &mut b);
+        let mut x = vec![DVec2::splat(0.5); n];
+        let mut bufs = Buffers::new(n, DVec2::ZERO);
+        solve(apply, |_, r| r * 0.25, &b, &mut x, &mut bufs, 200, 1e-12);
+        for (a, t) in x.iter().zip(&truth) {
+            assert!((*a - *t).length() < 1e-9, "{a} vs {t}");
+        }
+    }
+}
