@@ -207,6 +207,23 @@ impl MemoryEstimate {
         per_vertex: 256,
         fixed: 64 << 20,
     };
+    /// A whole map with the Newton final phase (`Options::newton`): `MAP`
+    /// and twice what the Newton step keeps (per face its Hessian, energy
+    /// and gradient, about 250 bytes; per vertex its basis, gradient, CG
+    /// vectors and the assembled blocks of its row, about 500 bytes).
+    pub const MAP_NEWTON: MemoryEstimate = MemoryEstimate {
+        per_face: 1024 + 512,
+        per_vertex: 256 + 1024,
+        fixed: 64 << 20,
+    };
+    /// The estimate of a map with these options (`MAP` or `MAP_NEWTON`).
+    pub fn map(opts: &crate::Options) -> MemoryEstimate {
+        if opts.newton && opts.relax_sweeps > 0 {
+            MemoryEstimate::MAP_NEWTON
+        } else {
+            MemoryEstimate::MAP
+        }
+    }
     /// The distortion metrics.
     pub const MEASURE: MemoryEstimate = MemoryEstimate {
         per_face: 128,
@@ -284,5 +301,22 @@ mod tests {
         assert_eq!(e.status, Status::OutOfMemory, "{e}");
         assert!(e.message.contains("MiB, which cannot be allocated"), "{e}");
         probe_memory(MemoryEstimate::MAP, 1000, 2000, "mapping").unwrap();
+    }
+
+    #[test]
+    fn the_newton_final_phase_is_estimated_larger() {
+        let (n, f) = (100_000, 200_000);
+        let plain = MemoryEstimate::map(&crate::Options::default()).bytes(n, f);
+        let newton = crate::Options {
+            newton: true,
+            ..crate::Options::default()
+        };
+        assert!(MemoryEstimate::map(&newton).bytes(n, f) > plain);
+        // Without a final phase there is no Newton step to hold.
+        let none = crate::Options {
+            relax_sweeps: 0,
+            ..newton
+        };
+        assert_eq!(MemoryEstimate::map(&none).bytes(n, f), plain);
     }
 }

@@ -51,7 +51,7 @@ pub fn spherize(
     opts.validate()?;
     // The copies below and validation, then (in `spherize_mesh`) the map.
     probe_memory(
-        MemoryEstimate::MAP,
+        MemoryEstimate::map(opts),
         positions.len(),
         triangles.len(),
         "mapping",
@@ -76,7 +76,7 @@ pub fn spherize(
 pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Result<Output> {
     opts.validate()?;
     probe_memory(
-        MemoryEstimate::MAP,
+        MemoryEstimate::map(opts),
         mesh.vertex_count(),
         mesh.face_count(),
         "mapping",

@@ -331,6 +331,12 @@ pub fn face_refs(
         .collect()
 }
 
+/// The step of all vertices that each iteration of [`optimize_embedding`] takes.
+enum GlobalStep {
+    Newton(Box<newton::Newton>),
+    Gradient(Box<global::Global>),
+}
+
 /// Iterations stop when one gained less than this fraction of the energy.
 const TOLERANCE: f64 = 1e-4;
 
@@ -360,8 +366,12 @@ pub fn optimize_embedding(
         .filter(|&v| !mesh.faces_of(v).is_empty())
         .collect();
     let classes = colour_classes(mesh, sphere.len(), &vertices);
-    let mut global = global::Global::new(mesh);
-    let mut newton = newton.then(|| newton::Newton::new(mesh));
+    // One of the two global steps, with its buffers.
+    let mut step = if newton {
+        GlobalStep::Newton(Box::new(newton::Newton::new(mesh)))
+    } else {
+        GlobalStep::Gradient(Box::new(global::Global::new(mesh)))
+    };
     let mut moved = Vec::new();
     let mut last = f64::INFINITY;
     for it in 0..iterations {
@@ -369,9 +379,9 @@ pub fn optimize_embedding(
             progress.report(stage, it as f64 / iterations as f64)?;
         }
         stats.iterations += 1;
-        let (stepped, e) = match newton.as_mut() {
-            Some(nt) => threads.run(|| nt.step(mesh, sphere, refs, w)),
-            None => threads.run(|| global.step(mesh, sphere, refs, w)),
+        let (stepped, e) = match &mut step {
+            GlobalStep::Newton(nt) => threads.run(|| nt.step(mesh, sphere, refs, w)),
+            GlobalStep::Gradient(gl) => threads.run(|| gl.step(mesh, sphere, refs, w)),
         };
         stats.global_steps += stepped as u64;
         // Converged: the last iteration gained less than TOLERANCE of the energy.
