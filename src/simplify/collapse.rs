@@ -169,8 +169,10 @@ impl<'a> State<'a> {
                 vv,
                 rho,
             },
-            pm,
-            pos: input.to_vec(),
+            mesh: CoarseMesh {
+                pm,
+                pos: input.to_vec(),
+            },
             quad,
             changed,
             clock: 0,
@@ -180,7 +182,6 @@ impl<'a> State<'a> {
             parked: vec![Vec::new(); n],
             has_parked: vec![false; n],
             max_d,
-            max_d2: max_d * max_d,
             stats: SimplifyStats::default(),
             clusters: Clusters {
                 cl,
@@ -223,7 +224,7 @@ impl<'a> State<'a> {
         // Room for the queue at its largest (the stale entries are dropped
         // past `4 * alive + 1024`, a few pushes later), so that it never
         // reallocates: doubling it was a tenth of the peak memory.
-        let mut entries = Vec::with_capacity(4 * st.pm.alive_vertices() + HEAP_SLACK);
+        let mut entries = Vec::with_capacity(4 * st.mesh.pm.alive_vertices() + HEAP_SLACK);
         for t in itris {
             for i in 0..3 {
                 let (a, b) = (t[i], t[(i + 1) % 3]);
@@ -242,7 +243,7 @@ impl<'a> State<'a> {
     /// common case, without evaluating the fallbacks).
     pub(super) fn optimal_placement(&self, a: u32, b: u32) -> Option<(DVec3, f64)> {
         let q = self.quad[a as usize].add(&self.quad[b as usize]);
-        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+        let (pa, pb) = (self.mesh.pos[a as usize], self.mesh.pos[b as usize]);
         let x = q.optimum()?;
         ((x - 0.5 * (pa + pb)).length_squared() <= (pa - pb).length_squared())
             .then(|| (x, q.eval(x)))
@@ -250,7 +251,7 @@ impl<'a> State<'a> {
 
     pub(super) fn placements(&self, a: u32, b: u32) -> Placements {
         let q = self.quad[a as usize].add(&self.quad[b as usize]);
-        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+        let (pa, pb) = (self.mesh.pos[a as usize], self.mesh.pos[b as usize]);
         let mid = 0.5 * (pa + pb);
         let mut p = Placements {
             pos: [DVec3::ZERO; 4],
@@ -314,17 +315,17 @@ impl<'a> State<'a> {
     }
 
     pub(super) fn run(&mut self, progress: &mut Progress) -> Result<()> {
-        let n0 = self.pm.alive_vertices() as f64;
+        let n0 = self.mesh.pm.alive_vertices() as f64;
         while let Some(e) = self.heap.pop() {
             self.stats.pops += 1;
             // Drop the stale entries once they outnumber the live edges.
-            if self.heap.len() > 4 * self.pm.alive_vertices() + 1024 {
+            if self.heap.len() > 4 * self.mesh.pm.alive_vertices() + 1024 {
                 let v = std::mem::take(&mut self.heap).0;
                 let v: Vec<Entry> = v.into_iter().filter(|e| self.valid(e)).collect();
                 self.heap = Heap::from_vec(v);
             }
             if self.stats.pops % PROGRESS_EVERY == 0 {
-                let done = 1.0 - self.pm.alive_vertices() as f64 / n0;
+                let done = 1.0 - self.mesh.pm.alive_vertices() as f64 / n0;
                 progress.report(Stage::Simplify, done)?;
             }
             // Two stages: the next entry's face lists were asked for at the
@@ -363,7 +364,7 @@ impl<'a> State<'a> {
                 None => self.placements(a, b),
             };
             let target = pl.pos[stage];
-            let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+            let (pa, pb) = (self.mesh.pos[a as usize], self.mesh.pos[b as usize]);
             let da = (pa - target).length_squared();
             let db = (pb - target).length_squared();
             let (kept, removed) = if da < db || (da == db && a < b) {
@@ -372,7 +373,7 @@ impl<'a> State<'a> {
                 (b, a)
             };
             let link_ok = self.link_condition(removed, kept);
-            debug_assert_eq!(link_ok, self.pm.can_collapse(removed, kept));
+            debug_assert_eq!(link_ok, self.mesh.pm.can_collapse(removed, kept));
             if !link_ok {
                 // The link condition only changes with the neighbourhood: park.
                 self.stats.rejected_link += 1;
@@ -418,12 +419,12 @@ impl<'a> State<'a> {
         {
             use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
             let v = v as usize;
-            let faces = self.pm.faces_of(v as u32);
+            let faces = self.mesh.pm.faces_of(v as u32);
             // SAFETY: prefetching is a hint; the addresses are of live
             // allocations (in bounds), and nothing is dereferenced.
             unsafe {
                 _mm_prefetch(self.changed.as_ptr().add(v) as *const i8, _MM_HINT_T0);
-                _mm_prefetch(self.pos.as_ptr().add(v) as *const i8, _MM_HINT_T0);
+                _mm_prefetch(self.mesh.pos.as_ptr().add(v) as *const i8, _MM_HINT_T0);
                 let q = self.quad.as_ptr().add(v) as *const i8;
                 _mm_prefetch(q, _MM_HINT_T0);
                 _mm_prefetch(q.add(64), _MM_HINT_T0);
@@ -441,11 +442,14 @@ impl<'a> State<'a> {
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            for &f in self.pm.faces_of(v) {
-                for w in self.pm.tri(f) {
+            for &f in self.mesh.pm.faces_of(v) {
+                for w in self.mesh.pm.tri(f) {
                     // SAFETY: as in `prefetch_vertex`.
                     unsafe {
-                        _mm_prefetch(self.pos.as_ptr().add(w as usize) as *const i8, _MM_HINT_T0);
+                        _mm_prefetch(
+                            self.mesh.pos.as_ptr().add(w as usize) as *const i8,
+                            _MM_HINT_T0,
+                        );
                     }
                 }
             }
@@ -478,10 +482,10 @@ impl<'a> State<'a> {
     /// neighbour. Marks the neighbours of `kept` with the evaluation stamp
     /// array of the faces' scratch (`nstamp`).
     pub(super) fn link_condition(&mut self, removed: u32, kept: u32) -> bool {
-        if self.pm.alive_vertices() <= 4 {
+        if self.mesh.pm.alive_vertices() <= 4 {
             return false;
         }
-        let Some([f_ab, f_ba]) = self.pm.edge_faces(kept, removed) else {
+        let Some([f_ab, f_ba]) = self.mesh.pm.edge_faces(kept, removed) else {
             return false;
         };
         let third = |t: [u32; 3]| {
@@ -489,7 +493,7 @@ impl<'a> State<'a> {
                 .find(|&w| w != kept && w != removed)
                 .unwrap_or(NONE)
         };
-        let (left, right) = (third(self.pm.tri(f_ab)), third(self.pm.tri(f_ba)));
+        let (left, right) = (third(self.mesh.pm.tri(f_ab)), third(self.mesh.pm.tri(f_ba)));
         if left == right {
             return false;
         }
@@ -499,13 +503,13 @@ impl<'a> State<'a> {
             self.nclock = 1;
         }
         let mark = self.nclock;
-        for &f in self.pm.faces_of(kept) {
-            for w in self.pm.tri(f) {
+        for &f in self.mesh.pm.faces_of(kept) {
+            for w in self.mesh.pm.tri(f) {
                 self.nstamp[w as usize] = mark;
             }
         }
-        for &f in self.pm.faces_of(removed) {
-            for w in self.pm.tri(f) {
+        for &f in self.mesh.pm.faces_of(removed) {
+            for w in self.mesh.pm.tri(f) {
                 if w != kept
                     && w != removed
                     && w != left
@@ -524,7 +528,7 @@ impl<'a> State<'a> {
     /// (A dead vertex has `changed = u32::MAX`, so one array answers both.)
     pub(super) fn valid(&self, e: &Entry) -> bool {
         debug_assert!(
-            self.pm.is_vertex_alive(e.a) && self.pm.is_vertex_alive(e.b)
+            self.mesh.pm.is_vertex_alive(e.a) && self.mesh.pm.is_vertex_alive(e.b)
                 || self.changed[e.a as usize] == u32::MAX
                 || self.changed[e.b as usize] == u32::MAX
         );
@@ -541,7 +545,7 @@ impl<'a> State<'a> {
     /// Corners of face `f` after collapsing `removed` into `kept`, rotated
     /// so that `kept` comes first.
     pub(super) fn rotated(&self, f: u32, removed: u32, kept: u32) -> [u32; 3] {
-        let mut t = self.pm.tri(f);
+        let mut t = self.mesh.pm.tri(f);
         for w in &mut t {
             if *w == removed {
                 *w = kept;
@@ -556,35 +560,10 @@ impl<'a> State<'a> {
         }
     }
 
-    pub(super) fn current_geom(&self, f: u32) -> Geom {
-        let [a, b, c] = self.pm.tri(f).map(|v| self.pos[v as usize]);
-        Geom::new(a, b, c)
-    }
-
-    /// Geometry of face `f` as it would be after the evaluated collapse.
-    pub(super) fn geom_after(&self, f: u32) -> Geom {
-        if self.filing.fd[f as usize].fstamp == self.scratch.stamp {
-            let s = self.filing.fd[f as usize].fslot;
-            if s & OUTER_BIT != 0 {
-                return self.scratch.ogeom[(s & !OUTER_BIT) as usize];
-            }
-            if s != DEAD_SLOT {
-                return self.scratch.rgeom[s as usize];
-            }
-        }
-        self.current_geom(f)
-    }
-
     pub(super) fn evaluate(&mut self, removed: u32, kept: u32, target: DVec3) -> Verdict {
-        self.scratch.stamp = self.scratch.stamp.wrapping_add(1);
-        if self.scratch.stamp == 0 {
-            self.filing.fd.iter_mut().for_each(|d| d.fstamp = 0);
-            self.scratch.vstamp.fill(0);
-            self.filing.tstamp.fill(0);
-            self.scratch.stamp = 1;
-        }
-        let stamp = self.scratch.stamp;
+        let stamp = self.scratch.next_stamp(&mut self.filing);
         let dead = self
+            .mesh
             .pm
             .edge_faces(kept, removed)
             .expect("can_collapse checked the edge");
@@ -605,14 +584,18 @@ impl<'a> State<'a> {
         let mut old_quality = f64::INFINITY;
         let mut new_quality = f64::INFINITY;
         for v in [kept, removed] {
-            for i in 0..self.pm.faces_of(v).len() {
-                let f = self.pm.faces_of(v)[i];
+            for i in 0..self.mesh.pm.faces_of(v).len() {
+                let f = self.mesh.pm.faces_of(v)[i];
                 if f == dead[0] || f == dead[1] {
                     continue;
                 }
-                let old = self.pm.tri(f).map(|w| self.pos[w as usize]);
+                let old = self.mesh.pm.tri(f).map(|w| self.mesh.pos[w as usize]);
                 let t = self.rotated(f, removed, kept);
-                let new = [target, self.pos[t[1] as usize], self.pos[t[2] as usize]];
+                let new = [
+                    target,
+                    self.mesh.pos[t[1] as usize],
+                    self.mesh.pos[t[2] as usize],
+                ];
                 let n_old = (old[1] - old[0]).cross(old[2] - old[0]);
                 let n_new = (new[1] - new[0]).cross(new[2] - new[0]);
                 let (lo, ln) = (n_old.length(), n_new.length());
@@ -629,7 +612,7 @@ impl<'a> State<'a> {
                 // One corner moves, from `old_corner` to `target`: every
                 // point of the face moves by at most that much, and so does
                 // the distance of every input element filed under it.
-                let old_corner = self.pos[v as usize];
+                let old_corner = self.mesh.pos[v as usize];
                 let racc = self.filing.fd[f as usize].acc + (target - old_corner).length();
                 let top = self.filing.fd[f as usize].top;
                 let refresh = top + racc > self.max_d;
@@ -649,19 +632,39 @@ impl<'a> State<'a> {
         {
             return Verdict::Quality;
         }
-        if !self.reassign() || !self.reassign_triangles() {
+        if !self.filing.reassign(
+            &self.clusters,
+            &mut self.scratch,
+            &self.mesh,
+            self.max_d,
+            &mut self.stats,
+        ) || !self.filing.reassign_triangles(
+            &self.inp,
+            &self.clusters,
+            &mut self.scratch,
+            &self.mesh,
+            self.max_d,
+        ) {
             return Verdict::InputTooFar;
         }
-        if !self.check_samples(kept, removed) {
+        if !simplified_bound::check_samples(
+            &self.inp,
+            &self.clusters,
+            &self.filing,
+            &mut self.scratch,
+            self.max_d,
+            kept,
+            removed,
+        ) {
             return Verdict::SimplifiedTooFar;
         }
         Verdict::Ok
     }
 
     pub(super) fn commit(&mut self, removed: u32, kept: u32, target: DVec3) {
-        self.pm.collapse(removed, kept);
+        self.mesh.pm.collapse(removed, kept);
         self.stats.collapses += 1;
-        self.pos[kept as usize] = target;
+        self.mesh.pos[kept as usize] = target;
         self.quad[kept as usize] = self.quad[kept as usize].add(&self.quad[removed as usize]);
         self.clock += 1;
         self.changed[kept as usize] = self.clock;
@@ -716,8 +719,8 @@ impl<'a> State<'a> {
         }
         // Neighbours of the kept vertex, sorted (deterministic push order).
         self.scratch.nbr.clear();
-        for &f in self.pm.faces_of(kept) {
-            for w in self.pm.tri(f) {
+        for &f in self.mesh.pm.faces_of(kept) {
+            for w in self.mesh.pm.tri(f) {
                 if w != kept {
                     self.scratch.nbr.push(w);
                 }
@@ -758,7 +761,7 @@ impl<'a> State<'a> {
                 l.swap_remove(i);
             }
             self.has_parked[y as usize] = !l.is_empty();
-            if requeue && y != skip && self.pm.is_vertex_alive(y) {
+            if requeue && y != skip && self.mesh.pm.is_vertex_alive(y) {
                 self.stats.retries += 1;
                 self.push(x, y, 0);
             }
@@ -781,5 +784,43 @@ impl<'a> State<'a> {
         self.inp.vt = VertexFaces::default();
         self.scratch.bucket = Vec::new();
         self.scratch.stack = Vec::new();
+    }
+}
+
+impl Scratch {
+    /// Starts a new evaluation: a stamp that no face, cluster or input
+    /// triangle carries yet (all of them cleared when the stamps wrap around).
+    pub(super) fn next_stamp(&mut self, filing: &mut Filing) -> u32 {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            filing.fd.iter_mut().for_each(|d| d.fstamp = 0);
+            self.vstamp.fill(0);
+            filing.tstamp.fill(0);
+            self.stamp = 1;
+        }
+        self.stamp
+    }
+}
+
+impl CoarseMesh {
+    pub(super) fn geom(&self, f: u32) -> Geom {
+        let [a, b, c] = self.pm.tri(f).map(|v| self.pos[v as usize]);
+        Geom::new(a, b, c)
+    }
+}
+
+impl FacesAfter<'_> {
+    /// Geometry of face `f` as it would be after the evaluated collapse.
+    pub(super) fn geom(&self, f: u32) -> Geom {
+        if self.fd[f as usize].fstamp == self.scratch.stamp {
+            let s = self.fd[f as usize].fslot;
+            if s & OUTER_BIT != 0 {
+                return self.scratch.ogeom[(s & !OUTER_BIT) as usize];
+            }
+            if s != DEAD_SLOT {
+                return self.scratch.rgeom[s as usize];
+            }
+        }
+        self.mesh.geom(f)
     }
 }

@@ -22,24 +22,23 @@
 
 use super::*;
 
-impl<'a> State<'a> {
+impl Filing {
     /// Faces just outside the region: across the rim edge of each new face.
-    pub(super) fn prepare_outer(&mut self) {
-        if self.scratch.outer_ready {
+    pub(super) fn prepare_outer(&mut self, scratch: &mut Scratch, mesh: &CoarseMesh) {
+        if scratch.outer_ready {
             return;
         }
-        self.scratch.outer_ready = true;
-        for s in 0..self.scratch.rfaces.len() {
-            let [_, x, y] = self.scratch.rtri[s];
+        scratch.outer_ready = true;
+        for s in 0..scratch.rfaces.len() {
+            let [_, x, y] = scratch.rtri[s];
             // The face across the rim edge x -> y runs y -> x.
-            if let Some([_, other]) = self.pm.edge_faces(x, y) {
-                if self.filing.fd[other as usize].fstamp != self.scratch.stamp {
-                    self.filing.fd[other as usize].fstamp = self.scratch.stamp;
-                    self.filing.fd[other as usize].fslot =
-                        OUTER_BIT | self.scratch.outer.len() as u32;
-                    self.scratch.outer.push(other);
-                    let geom = self.current_geom(other);
-                    self.scratch.ogeom.push(geom);
+            if let Some([_, other]) = mesh.pm.edge_faces(x, y) {
+                if self.fd[other as usize].fstamp != scratch.stamp {
+                    self.fd[other as usize].fstamp = scratch.stamp;
+                    self.fd[other as usize].fslot = OUTER_BIT | scratch.outer.len() as u32;
+                    scratch.outer.push(other);
+                    let geom = mesh.geom(other);
+                    scratch.ogeom.push(geom);
                 }
             }
         }
@@ -49,52 +48,59 @@ impl<'a> State<'a> {
     /// faces whose drifted bounds no longer hold, each to the nearest new
     /// face (then to the faces just outside). False when one ends farther
     /// than `max_distance`.
-    pub(super) fn reassign(&mut self) -> bool {
-        let stamp = self.scratch.stamp;
-        self.stats.evaluations += 1;
-        self.scratch.aff.clear();
-        self.scratch.aff_rep.clear();
-        self.scratch.tface.clear();
-        self.scratch.tdist.clear();
-        self.scratch.tgood.clear();
-        for k in 0..self.scratch.rfaces.len() + 2 {
+    pub(super) fn reassign(
+        &mut self,
+        clusters: &Clusters,
+        scratch: &mut Scratch,
+        mesh: &CoarseMesh,
+        max_d: f64,
+        stats: &mut SimplifyStats,
+    ) -> bool {
+        let stamp = scratch.stamp;
+        stats.evaluations += 1;
+        scratch.aff.clear();
+        scratch.aff_rep.clear();
+        scratch.tface.clear();
+        scratch.tdist.clear();
+        scratch.tgood.clear();
+        for k in 0..scratch.rfaces.len() + 2 {
             let f = if k < 2 {
-                self.scratch.dead[k]
-            } else if self.scratch.refresh[k - 2] {
-                self.scratch.rfaces[k - 2]
+                scratch.dead[k]
+            } else if scratch.refresh[k - 2] {
+                scratch.rfaces[k - 2]
             } else {
                 continue;
             };
             if k >= 2 {
-                self.stats.refreshed_faces += 1;
+                stats.refreshed_faces += 1;
             }
-            let mut p = self.filing.fd[f as usize].head;
+            let mut p = self.fd[f as usize].head;
             while p != NONE {
-                self.stats.reassigned += 1;
-                self.scratch.vstamp[p as usize] = stamp;
-                self.scratch.vslot[p as usize] = self.scratch.aff.len() as u32;
-                self.scratch.aff.push(p);
-                self.scratch.aff_rep.push(self.clusters.crep[p as usize]);
-                p = self.filing.next[p as usize];
+                stats.reassigned += 1;
+                scratch.vstamp[p as usize] = stamp;
+                scratch.vslot[p as usize] = scratch.aff.len() as u32;
+                scratch.aff.push(p);
+                scratch.aff_rep.push(clusters.crep[p as usize]);
+                p = self.next[p as usize];
             }
         }
-        for i in 0..self.scratch.aff.len() {
-            let p = self.scratch.aff[i];
-            let x = self.clusters.ccenter[p as usize];
-            let own = self.filing.assign[p as usize];
+        for i in 0..scratch.aff.len() {
+            let p = scratch.aff[i];
+            let x = clusters.ccenter[p as usize];
+            let own = self.assign[p as usize];
             let mut best = f64::INFINITY;
             let mut bf = NONE;
-            let os = self.filing.fd[own as usize].fslot;
+            let os = self.fd[own as usize].fslot;
             if os != DEAD_SLOT {
-                best = self.scratch.rgeom[os as usize].dist2(x);
+                best = scratch.rgeom[os as usize].dist2(x);
                 bf = own;
             }
-            for s in 0..self.scratch.rfaces.len() {
-                let f = self.scratch.rfaces[s];
+            for s in 0..scratch.rfaces.len() {
+                let f = scratch.rfaces[s];
                 if f == own {
                     continue;
                 }
-                let g = &self.scratch.rgeom[s];
+                let g = &scratch.rgeom[s];
                 // Pruned when a lower bound of the distance (to the plane,
                 // to the bounding sphere) already reaches the best; the
                 // plane first: it needs no square root.
@@ -113,26 +119,24 @@ impl<'a> State<'a> {
                 }
             }
             // Every member must stay within `max_d`: centre + radius.
-            let room = (self.max_d - self.clusters.crad[p as usize]).max(0.0);
+            let room = (max_d - clusters.crad[p as usize]).max(0.0);
             if best > room * room {
-                self.prepare_outer();
-                for s in 0..self.scratch.outer.len() {
-                    let d = self.scratch.ogeom[s].dist2(x);
+                self.prepare_outer(scratch, mesh);
+                for s in 0..scratch.outer.len() {
+                    let d = scratch.ogeom[s].dist2(x);
                     if d < best {
                         best = d;
-                        bf = self.scratch.outer[s];
+                        bf = scratch.outer[s];
                     }
                 }
-                if best.sqrt() + self.clusters.crad[p as usize] > self.max_d {
+                if best.sqrt() + clusters.crad[p as usize] > max_d {
                     return false;
                 }
             }
             let d = best.sqrt();
-            self.scratch.tface.push(bf);
-            self.scratch.tdist.push(d);
-            self.scratch
-                .tgood
-                .push(d + self.clusters.csig[p as usize] <= self.max_d);
+            scratch.tface.push(bf);
+            scratch.tdist.push(d);
+            scratch.tgood.push(d + clusters.csig[p as usize] <= max_d);
         }
         true
     }
@@ -140,30 +144,25 @@ impl<'a> State<'a> {
     /// Face, distance bound and L-goodness of input vertex `q` after the
     /// evaluated collapse.
     #[inline]
-    pub(super) fn after(&self, v: u32) -> (u32, f64, bool) {
-        let q = self.clusters.cl[v as usize];
-        let off = self.clusters.voff[v as usize];
-        if self.scratch.vstamp[q as usize] == self.scratch.stamp {
-            let i = self.scratch.vslot[q as usize] as usize;
-            (
-                self.scratch.tface[i],
-                self.scratch.tdist[i] + off,
-                self.scratch.tgood[i],
-            )
+    pub(super) fn after(&self, clusters: &Clusters, scratch: &Scratch, v: u32) -> (u32, f64, bool) {
+        let q = clusters.cl[v as usize];
+        let off = clusters.voff[v as usize];
+        if scratch.vstamp[q as usize] == scratch.stamp {
+            let i = scratch.vslot[q as usize] as usize;
+            (scratch.tface[i], scratch.tdist[i] + off, scratch.tgood[i])
         } else {
-            let f = self.filing.assign[q as usize];
-            let s = self.filing.fd[f as usize].fslot;
-            let acc =
-                if self.filing.fd[f as usize].fstamp == self.scratch.stamp && s & OUTER_BIT == 0 {
-                    // A changed face that keeps its bases (not refreshed).
-                    self.scratch.racc[s as usize]
-                } else {
-                    self.filing.fd[f as usize].acc
-                };
+            let f = self.assign[q as usize];
+            let s = self.fd[f as usize].fslot;
+            let acc = if self.fd[f as usize].fstamp == scratch.stamp && s & OUTER_BIT == 0 {
+                // A changed face that keeps its bases (not refreshed).
+                scratch.racc[s as usize]
+            } else {
+                self.fd[f as usize].acc
+            };
             (
                 f,
-                self.filing.ebase[q as usize] + acc + off,
-                self.filing.lgood[q as usize],
+                self.ebase[q as usize] + acc + off,
+                self.lgood[q as usize],
             )
         }
     }
@@ -175,90 +174,107 @@ impl<'a> State<'a> {
     /// convexity on one face `g`: `max_i dist(T_i, g) <= max_d`, `g` among
     /// its face (if it survives) and its corners' faces, then all new and
     /// outer faces.
-    pub(super) fn reassign_triangles(&mut self) -> bool {
-        let stamp = self.scratch.stamp;
-        self.scratch.taff.clear();
-        self.scratch.ttface.clear();
-        self.scratch.ttval.clear();
-        for k in 0..self.scratch.rfaces.len() + 2 {
+    pub(super) fn reassign_triangles(
+        &mut self,
+        inp: &Input,
+        clusters: &Clusters,
+        scratch: &mut Scratch,
+        mesh: &CoarseMesh,
+        max_d: f64,
+    ) -> bool {
+        let stamp = scratch.stamp;
+        scratch.taff.clear();
+        scratch.ttface.clear();
+        scratch.ttval.clear();
+        for k in 0..scratch.rfaces.len() + 2 {
             let f = if k < 2 {
-                self.scratch.dead[k]
-            } else if self.scratch.refresh[k - 2] {
-                self.scratch.rfaces[k - 2]
+                scratch.dead[k]
+            } else if scratch.refresh[k - 2] {
+                scratch.rfaces[k - 2]
             } else {
                 continue;
             };
-            let mut t = self.filing.fd[f as usize].thead;
+            let mut t = self.fd[f as usize].thead;
             while t != NONE {
-                self.filing.tstamp[t as usize] = stamp;
-                self.scratch.taff.push(t);
-                t = self.filing.tnext[t as usize];
+                self.tstamp[t as usize] = stamp;
+                scratch.taff.push(t);
+                t = self.tnext[t as usize];
             }
         }
-        for i in 0..self.scratch.aff.len() {
-            if self.scratch.tgood[i] {
+        for i in 0..scratch.aff.len() {
+            if scratch.tgood[i] {
                 continue;
             }
-            let c = self.scratch.aff[i] as usize;
-            for m in self.clusters.cmem_off[c]..self.clusters.cmem_off[c + 1] {
-                let p = self.clusters.cmem[m as usize] as usize;
-                for &t in self.inp.vt.of(p as u32) {
-                    if self.filing.tstamp[t as usize] != stamp
-                        && self.filing.tassign[t as usize] == NONE
-                    {
-                        self.filing.tstamp[t as usize] = stamp;
-                        self.scratch.taff.push(t);
+            let c = scratch.aff[i] as usize;
+            for m in clusters.cmem_off[c]..clusters.cmem_off[c + 1] {
+                let p = clusters.cmem[m as usize] as usize;
+                for &t in inp.vt.of(p as u32) {
+                    if self.tstamp[t as usize] != stamp && self.tassign[t as usize] == NONE {
+                        self.tstamp[t as usize] = stamp;
+                        scratch.taff.push(t);
                     }
                 }
             }
         }
-        for i in 0..self.scratch.taff.len() {
-            let t = self.scratch.taff[i];
-            let tri = self.inp.itris[t as usize];
-            let c3 = tri.map(|q| self.after(q));
+        for i in 0..scratch.taff.len() {
+            let t = scratch.taff[i];
+            let tri = inp.itris[t as usize];
+            let c3 = tri.map(|q| self.after(clusters, scratch, q));
             if c3.iter().all(|x| x.2) {
-                self.scratch.ttface.push(NONE);
-                self.scratch.ttval.push(0.0);
+                scratch.ttface.push(NONE);
+                scratch.ttval.push(0.0);
                 continue;
             }
             let c = c3.map(|x| (x.0, x.1));
-            let own = self.filing.tassign[t as usize];
+            let own = self.tassign[t as usize];
             let own = if own == NONE
-                || self.filing.fd[own as usize].fstamp == stamp
-                    && self.filing.fd[own as usize].fslot == DEAD_SLOT
+                || self.fd[own as usize].fstamp == stamp && self.fd[own as usize].fslot == DEAD_SLOT
             {
                 NONE
             } else {
                 own
             };
-            let (cands, mut best, mut bf) = self.triangle_candidates(tri, c, own, self.max_d);
-            if best > self.max_d {
-                self.prepare_outer();
-                for k in 0..self.scratch.rfaces.len() + self.scratch.outer.len() {
-                    let g = if k < self.scratch.rfaces.len() {
-                        self.scratch.rfaces[k]
+            let faces = FacesAfter {
+                mesh,
+                fd: &self.fd,
+                scratch,
+            };
+            let (cands, mut best, mut bf) =
+                faces.triangle_candidates(inp.input, tri, c, own, max_d);
+            if best > max_d {
+                self.prepare_outer(scratch, mesh);
+                for k in 0..scratch.rfaces.len() + scratch.outer.len() {
+                    let g = if k < scratch.rfaces.len() {
+                        scratch.rfaces[k]
                     } else {
-                        self.scratch.outer[k - self.scratch.rfaces.len()]
+                        scratch.outer[k - scratch.rfaces.len()]
                     };
                     if cands.contains(&g) {
                         continue;
                     }
-                    let v = self.bound_on(tri, c, g, best);
+                    let faces = FacesAfter {
+                        mesh,
+                        fd: &self.fd,
+                        scratch,
+                    };
+                    let v = faces.bound_on(inp.input, tri, c, g, best);
                     if v < best {
                         best = v;
                         bf = g;
                     }
                 }
-                if best > self.max_d {
+                if best > max_d {
                     return false;
                 }
             }
-            self.scratch.ttface.push(bf);
-            self.scratch.ttval.push(best);
+            scratch.ttface.push(bf);
+            scratch.ttval.push(best);
         }
         true
     }
+}
 
+impl FacesAfter<'_> {
     /// The best of the candidate faces for input triangle `tri` (corners'
     /// faces and distances `c`): `own` (its previous face, or `NONE`) and
     /// its corners' faces, tried cheapest first (fewest corners whose
@@ -266,6 +282,7 @@ impl<'a> State<'a> {
     /// Returns the candidates, the bound and the face.
     pub(super) fn triangle_candidates(
         &self,
+        input: &[DVec3],
         tri: [u32; 3],
         c: [(u32, f64); 3],
         own: u32,
@@ -289,7 +306,7 @@ impl<'a> State<'a> {
         let (mut best, mut bf) = (f64::INFINITY, NONE);
         for &(_, j) in &order[..n] {
             let g = cands[j];
-            let v = self.bound_on(tri, c, g, best);
+            let v = self.bound_on(input, tri, c, g, best);
             if v < best {
                 best = v;
                 bf = g;
@@ -304,15 +321,22 @@ impl<'a> State<'a> {
     /// `max_i dist(T_i, g)` for input triangle `tri` whose corners have
     /// (face, distance) `c`, with the geometry after the evaluated collapse;
     /// stops early (returning a value `>= stop`) once it reaches `stop`.
-    pub(super) fn bound_on(&self, tri: [u32; 3], c: [(u32, f64); 3], g: u32, stop: f64) -> f64 {
+    pub(super) fn bound_on(
+        &self,
+        input: &[DVec3],
+        tri: [u32; 3],
+        c: [(u32, f64); 3],
+        g: u32,
+        stop: f64,
+    ) -> f64 {
         let mut val = 0.0f64;
         let mut geom = None;
         for k in 0..3 {
             let d = if c[k].0 == g {
                 c[k].1
             } else {
-                let gm = *geom.get_or_insert_with(|| self.geom_after(g));
-                gm.dist2(self.inp.input[tri[k] as usize]).sqrt()
+                let gm = *geom.get_or_insert_with(|| self.geom(g));
+                gm.dist2(input[tri[k] as usize]).sqrt()
             };
             val = val.max(d);
             if val >= stop {

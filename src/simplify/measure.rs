@@ -4,120 +4,130 @@
 
 use super::*;
 
-impl<'a> State<'a> {
-    /// Max over the input triangles of the whole-triangle bound, recomputed
-    /// exactly on the final geometry: `min(Lipschitz, convexity)` with the
-    /// exact distances of the corners to their faces.
-    pub(super) fn final_input_to_simplified(&mut self) -> f64 {
-        // Nothing is being evaluated: make every stamp stale.
-        self.scratch.stamp = self.scratch.stamp.wrapping_add(1);
-        if self.scratch.stamp == 0 {
-            self.filing.fd.iter_mut().for_each(|d| d.fstamp = 0);
-            self.scratch.vstamp.fill(0);
-            self.filing.tstamp.fill(0);
-            self.scratch.stamp = 1;
+/// Max over the input triangles of the whole-triangle bound, recomputed
+/// exactly on the final geometry: `min(Lipschitz, convexity)` with the
+/// exact distances of the corners to their faces.
+pub(super) fn final_input_to_simplified(
+    inp: &Input,
+    clusters: &Clusters,
+    filing: &mut Filing,
+    scratch: &mut Scratch,
+    mesh: &CoarseMesh,
+) -> f64 {
+    // Nothing is being evaluated: make every stamp stale.
+    scratch.next_stamp(filing);
+    let filing = &*filing;
+    let scratch = &*scratch;
+    let face_of = |p: usize| {
+        let c = clusters.cl[p];
+        if c == NONE {
+            NONE
+        } else {
+            filing.assign[c as usize]
         }
-        let face_of = |p: usize| {
-            let c = self.clusters.cl[p];
-            if c == NONE {
-                NONE
+    };
+    let exact: Vec<f64> = (0..inp.input.len())
+        .map(|p| {
+            let f = face_of(p);
+            if f == NONE {
+                0.0
             } else {
-                self.filing.assign[c as usize]
+                mesh.geom(f).dist2(inp.input[p]).sqrt()
             }
+        })
+        .collect();
+    let mut worst = 0.0f64;
+    for (t, tri) in inp.itris.iter().enumerate() {
+        let c = tri.map(|q| (face_of(q as usize), exact[q as usize]));
+        let lip = c[0].1.max(c[1].1).max(c[2].1) + inp.rho[t];
+        let faces = FacesAfter {
+            mesh,
+            fd: &filing.fd,
+            scratch,
         };
-        let exact: Vec<f64> = (0..self.inp.input.len())
-            .map(|p| {
-                let f = face_of(p);
-                if f == NONE {
-                    0.0
-                } else {
-                    self.current_geom(f).dist2(self.inp.input[p]).sqrt()
-                }
-            })
-            .collect();
-        let mut worst = 0.0f64;
-        for (t, tri) in self.inp.itris.iter().enumerate() {
-            let c = tri.map(|q| (face_of(q as usize), exact[q as usize]));
-            let lip = c[0].1.max(c[1].1).max(c[2].1) + self.inp.rho[t];
-            let (_, conv, _) = self.triangle_candidates(*tri, c, self.filing.tassign[t], 0.0);
-            worst = worst.max(lip.min(conv));
-        }
-        worst
+        let (_, conv, _) = faces.triangle_candidates(inp.input, *tri, c, filing.tassign[t], 0.0);
+        worst = worst.max(lip.min(conv));
     }
+    worst
+}
 
-    /// An upper bound of `sup dist(y, input)` over the final coarse surface:
-    /// per face, the same subdivision as the check, refined until each piece
-    /// is within 1% of `max_distance` above the largest sample bound seen
-    /// (branch and bound), or small; the bound of a piece is `d + r`.
-    pub(super) fn final_simplified_to_input(&self) -> f64 {
-        // Exact nearest input triangles from a bounding-volume hierarchy.
-        let bvh = TriBvh::new(self.inp.input, self.inp.itris);
-        let mut scratch = Vec::new();
-        let mut stack = Vec::new();
-        let tol = 0.02 * self.max_d;
-        let alive: Vec<u32> = (0..self.pm.face_count() as u32)
-            .filter(|&f| self.pm.is_face_alive(f))
-            .collect();
-        let conv = |piece: &[DVec3; 3], it: u32| {
-            if it == NONE {
-                return f64::INFINITY;
-            }
-            piece
-                .iter()
-                .map(|&c| self.tri_dist2(c, it))
-                .fold(0.0, f64::max)
-                .sqrt()
-        };
-        // A first lower estimate for the pruning: the centroids.
-        let mut lb = 0.0f64;
-        for &f in &alive {
-            let tri = self.pm.tri(f).map(|v| self.pos[v as usize]);
-            let (d2, _) = bvh.nearest(corner_radius(tri).0, &mut scratch);
-            lb = lb.max(d2.sqrt());
+/// An upper bound of `sup dist(y, input)` over the final coarse surface:
+/// per face, the same subdivision as the check, refined until each piece
+/// is within 1% of `max_distance` above the largest sample bound seen
+/// (branch and bound), or small; the bound of a piece is `d + r`.
+pub(super) fn final_simplified_to_input(
+    inp: &Input,
+    mesh: &CoarseMesh,
+    fd: &[FaceData],
+    max_d: f64,
+) -> f64 {
+    // Exact nearest input triangles from a bounding-volume hierarchy.
+    let bvh = TriBvh::new(inp.input, inp.itris);
+    let mut scratch = Vec::new();
+    let mut stack = Vec::new();
+    let tol = 0.02 * max_d;
+    let alive: Vec<u32> = (0..mesh.pm.face_count() as u32)
+        .filter(|&f| mesh.pm.is_face_alive(f))
+        .collect();
+    let conv = |piece: &[DVec3; 3], it: u32| {
+        if it == NONE {
+            return f64::INFINITY;
         }
-        let mut ub = lb;
-        for &f in &alive {
-            let tri = self.pm.tri(f).map(|v| self.pos[v as usize]);
-            let max_depth = depth_for(corner_radius(tri).1, tol);
-            stack.clear();
-            stack.push((tri, 0u8, NONE));
-            let mut face_ub = 0.0f64;
-            let mut budget = FINAL_PIECES;
-            while let Some((piece, depth, parent_tri)) = stack.pop() {
-                if budget == 0 {
-                    face_ub = f64::INFINITY;
-                    break;
-                }
-                budget -= 1;
-                let c = conv(&piece, parent_tri);
-                if c <= lb + tol {
-                    face_ub = face_ub.max(c);
-                    continue;
-                }
-                let (x, r) = corner_radius(piece);
-                let (d2, it) = bvh.nearest(x, &mut scratch);
-                let d = d2.sqrt();
-                lb = lb.max(d);
-                let piece_ub = c.min(d + r).min(conv(&piece, it));
-                if piece_ub <= lb + tol || depth >= max_depth {
-                    face_ub = face_ub.max(piece_ub);
-                    continue;
-                }
-                push_children(&mut stack, piece, depth, it);
-            }
-            // Two bounds: this one (rigorous) and the one certified when the
-            // face was made (rigorous unless flagged).
-            let fb = self.filing.fd[f as usize].fbound;
-            ub = ub.max(if fb >= 0.0 {
-                face_ub.min(fb)
-            } else if face_ub.is_finite() {
-                face_ub
-            } else {
-                -fb
-            });
-        }
-        ub
+        piece
+            .iter()
+            .map(|&c| inp.tri_dist2(c, it))
+            .fold(0.0, f64::max)
+            .sqrt()
+    };
+    // A first lower estimate for the pruning: the centroids.
+    let mut lb = 0.0f64;
+    for &f in &alive {
+        let tri = mesh.pm.tri(f).map(|v| mesh.pos[v as usize]);
+        let (d2, _) = bvh.nearest(corner_radius(tri).0, &mut scratch);
+        lb = lb.max(d2.sqrt());
     }
+    let mut ub = lb;
+    for &f in &alive {
+        let tri = mesh.pm.tri(f).map(|v| mesh.pos[v as usize]);
+        let max_depth = depth_for(corner_radius(tri).1, tol);
+        stack.clear();
+        stack.push((tri, 0u8, NONE));
+        let mut face_ub = 0.0f64;
+        let mut budget = FINAL_PIECES;
+        while let Some((piece, depth, parent_tri)) = stack.pop() {
+            if budget == 0 {
+                face_ub = f64::INFINITY;
+                break;
+            }
+            budget -= 1;
+            let c = conv(&piece, parent_tri);
+            if c <= lb + tol {
+                face_ub = face_ub.max(c);
+                continue;
+            }
+            let (x, r) = corner_radius(piece);
+            let (d2, it) = bvh.nearest(x, &mut scratch);
+            let d = d2.sqrt();
+            lb = lb.max(d);
+            let piece_ub = c.min(d + r).min(conv(&piece, it));
+            if piece_ub <= lb + tol || depth >= max_depth {
+                face_ub = face_ub.max(piece_ub);
+                continue;
+            }
+            push_children(&mut stack, piece, depth, it);
+        }
+        // Two bounds: this one (rigorous) and the one certified when the
+        // face was made (rigorous unless flagged).
+        let fb = fd[f as usize].fbound;
+        ub = ub.max(if fb >= 0.0 {
+            face_ub.min(fb)
+        } else if face_ub.is_finite() {
+            face_ub
+        } else {
+            -fb
+        });
+    }
+    ub
 }
 
 /// A bounding-volume hierarchy over the input triangles, for exact

@@ -163,11 +163,19 @@ pub fn simplify_with_stats(
     st.stats.time_loop = t.elapsed().as_secs_f64();
     st.release_loop_buffers();
     let t = std::time::Instant::now();
-    let d1 = st.final_input_to_simplified();
-    let d2 = st.final_simplified_to_input();
+    let d1 = measure::final_input_to_simplified(
+        &st.inp,
+        &st.clusters,
+        &mut st.filing,
+        &mut st.scratch,
+        &st.mesh,
+    );
+    let d2 = measure::final_simplified_to_input(&st.inp, &st.mesh, &st.filing.fd, st.max_d);
     st.stats.time_measure = t.elapsed().as_secs_f64();
     let State {
-        pm, mut pos, stats, ..
+        mesh: CoarseMesh { pm, mut pos },
+        stats,
+        ..
     } = st;
     for v in 0..pos.len() {
         if !pm.is_vertex_alive(v as u32) {

@@ -22,7 +22,7 @@
 
 use super::*;
 
-impl<'a> State<'a> {
+impl Input<'_> {
     /// An upper bound of `dist(x, input)^2`, with the input vertex and the
     /// input triangle (or `NONE`) it was found from. Starts from `start`
     /// (the previous sample's vertex) or, without one, from the nearest of
@@ -40,7 +40,7 @@ impl<'a> State<'a> {
         limit2: f64,
         retry2: f64,
     ) -> (f64, u32, u32) {
-        let d2 = |p: u32| (self.inp.input[p as usize] - x).length_squared();
+        let d2 = |p: u32| (self.input[p as usize] - x).length_squared();
         let mut from_start = start != NONE;
         let mut bp = start;
         let mut overall = (f64::INFINITY, NONE, NONE);
@@ -64,7 +64,7 @@ impl<'a> State<'a> {
             let mut bt = NONE;
             loop {
                 let cur = bp;
-                for &w in &self.inp.vv[self.inp.vt.range(cur)] {
+                for &w in &self.vv[self.vt.range(cur)] {
                     let d = d2(w);
                     if d < best {
                         best = d;
@@ -81,7 +81,7 @@ impl<'a> State<'a> {
                     (best, bt) = (d, t);
                 }
                 if best > limit2 && !from_start {
-                    for &w in &self.inp.vv[self.inp.vt.range(bp)] {
+                    for &w in &self.vv[self.vt.range(bp)] {
                         let (d, t) = self.ring_tri_dist2(x, w, limit2);
                         if d < best {
                             (best, bt) = (d, t);
@@ -106,7 +106,7 @@ impl<'a> State<'a> {
     /// and that triangle (stops once at most `limit2`).
     pub(super) fn ring_tri_dist2(&self, x: DVec3, v: u32, limit2: f64) -> (f64, u32) {
         let mut best = (f64::INFINITY, NONE);
-        for &t in self.inp.vt.of(v) {
+        for &t in self.vt.of(v) {
             let d = self.tri_dist2(x, t);
             if d < best.0 {
                 best = (d, t);
@@ -120,147 +120,8 @@ impl<'a> State<'a> {
 
     #[inline]
     pub(super) fn tri_dist2(&self, x: DVec3, t: u32) -> f64 {
-        let [a, b, c] = self.inp.itris[t as usize].map(|w| self.inp.input[w as usize]);
+        let [a, b, c] = self.itris[t as usize].map(|w| self.input[w as usize]);
         dist2_point_tri(x, a, b, c)
-    }
-
-    /// Certifies every new face (closed triangle) within `max_distance` of
-    /// the input; see [`certify_triangle`](Self::certify_triangle).
-    pub(super) fn check_samples(&mut self, kept: u32, removed: u32) -> bool {
-        let nr = self.scratch.rfaces.len();
-        // Candidate start vertices per new face: the reassigned vertices it
-        // receives, and the first ones of its list when it keeps it.
-        self.scratch.bucket_off.clear();
-        self.scratch.bucket_off.resize(nr + 1, 0);
-        for &f in &self.scratch.tface {
-            let s = self.filing.fd[f as usize].fslot;
-            if s & OUTER_BIT == 0 {
-                self.scratch.bucket_off[s as usize + 1] += 1;
-            }
-        }
-        for s in 0..nr {
-            let mut extra = 0;
-            if !self.scratch.refresh[s] {
-                let mut p = self.filing.fd[self.scratch.rfaces[s] as usize].head;
-                while p != NONE && extra < LIST_CANDIDATES {
-                    extra += 1;
-                    p = self.filing.next[p as usize];
-                }
-            }
-            self.scratch.bucket_off[s + 1] += self.scratch.bucket_off[s] + extra;
-        }
-        self.scratch.bucket.clear();
-        self.scratch
-            .bucket
-            .resize(self.scratch.bucket_off[nr] as usize, 0);
-        self.scratch.nbr.clear();
-        self.scratch
-            .nbr
-            .extend_from_slice(&self.scratch.bucket_off[..nr]);
-        for i in 0..self.scratch.aff.len() {
-            let s = self.filing.fd[self.scratch.tface[i] as usize].fslot;
-            if s & OUTER_BIT == 0 {
-                let k = &mut self.scratch.nbr[s as usize];
-                self.scratch.bucket[*k as usize] = self.scratch.aff_rep[i];
-                *k += 1;
-            }
-        }
-        for s in 0..nr {
-            if !self.scratch.refresh[s] {
-                let mut p = self.filing.fd[self.scratch.rfaces[s] as usize].head;
-                while p != NONE && self.scratch.nbr[s] < self.scratch.bucket_off[s + 1] {
-                    self.scratch.bucket[self.scratch.nbr[s] as usize] =
-                        self.clusters.crep[p as usize];
-                    self.scratch.nbr[s] += 1;
-                    p = self.filing.next[p as usize];
-                }
-            }
-        }
-        // The whole star at once: every new face has the new vertex K and two
-        // rim vertices as corners, so it lies in the ball around K through
-        // the farthest rim vertex, and it is certified when K's bound plus
-        // that radius is at most `max_distance` (or, by convexity, when every
-        // corner is within `max_distance` of the input triangle found for K).
-        let Some(k_pos) = self.scratch.rgeom.first().map(|g| g.a) else {
-            return true;
-        };
-        let star_r = self
-            .scratch
-            .rgeom
-            .iter()
-            .map(|g| (g.b - k_pos).length_squared())
-            .fold(0.0, f64::max)
-            .sqrt();
-        let slack = (self.max_d - star_r).max(0.0);
-        // The kept vertex's input position is an input point: often enough.
-        let direct = (k_pos - self.inp.input[kept as usize]).length();
-        if direct <= slack {
-            self.scratch.rbound.clear();
-            self.scratch.rbound.resize(nr, direct + star_r);
-            return true;
-        }
-        let (d2, mut near, it) = self.sample_bound2_retry(
-            k_pos,
-            kept,
-            &[&self.scratch.aff_rep, &self.scratch.bucket],
-            &[kept, removed],
-            slack * slack,
-            self.max_d2,
-        );
-        if d2 > self.max_d2 {
-            return false;
-        }
-        self.scratch.rbound.clear();
-        let mut star = f64::INFINITY;
-        if d2 <= slack * slack {
-            star = d2.sqrt() + star_r;
-        }
-        if it != NONE {
-            let conv = self
-                .scratch
-                .rgeom
-                .iter()
-                .map(|g| self.tri_dist2(g.b, it))
-                .fold(self.tri_dist2(k_pos, it), f64::max);
-            if conv <= self.max_d2 {
-                star = star.min(conv.sqrt());
-            }
-        }
-        if star <= self.max_d {
-            self.scratch.rbound.resize(nr, star);
-            return true;
-        }
-        let mut stack = std::mem::take(&mut self.scratch.stack);
-        let mut ok = true;
-        for s in 0..nr {
-            let g = self.scratch.rgeom[s];
-            let [_, a_id, b_id] = self.scratch.rtri[s];
-            let own = &self.scratch.bucket
-                [self.scratch.bucket_off[s] as usize..self.scratch.bucket_off[s + 1] as usize];
-            let lists: [&[u32]; 2] = [
-                own,
-                if own.is_empty() {
-                    &self.scratch.aff_rep
-                } else {
-                    &[]
-                },
-            ];
-            match self.certify_triangle(
-                [g.a, g.b, g.c],
-                &mut near,
-                &lists,
-                &[kept, removed, a_id, b_id],
-                &mut stack,
-            ) {
-                Some(b) => self.scratch.rbound.push(b),
-                None => {
-                    ok = false;
-                    break;
-                }
-            }
-        }
-        self.scratch.stack = stack;
-        ok
     }
 
     /// Certifies that every point of the triangle is within `max_distance`
@@ -283,12 +144,13 @@ impl<'a> State<'a> {
         lists: &[&[u32]],
         extra: &[u32],
         stack: &mut Vec<([DVec3; 3], u8, u32)>,
+        max_d: f64,
     ) -> Option<f64> {
         let r0 = corner_radius(tri).1;
-        let max_depth = depth_for(r0, self.max_d / 8.0);
+        let max_depth = depth_for(r0, max_d / 8.0);
         stack.clear();
         stack.push((tri, 0, NONE));
-        let max2 = self.max_d2;
+        let max2 = max_d * max_d;
         // The convexity certificate on input triangle `it`, squared.
         let conv = |t: &[DVec3; 3], it: u32| {
             if it == NONE {
@@ -306,7 +168,7 @@ impl<'a> State<'a> {
         let mut reached = 0.0f64;
         let mut pieces = 0u32;
         let mut approx = false;
-        let r_leaf_cheap = self.max_d * APPROX_LEAF;
+        let r_leaf_cheap = max_d * APPROX_LEAF;
         while let Some((t, depth, parent_tri)) = stack.pop() {
             pieces += 1;
             let c = conv(&t, parent_tri);
@@ -316,8 +178,8 @@ impl<'a> State<'a> {
             }
             let (x, r) = corner_radius(t);
             let mut found = parent_tri;
-            if r < 4.0 * self.max_d {
-                let slack = (self.max_d - r).max(0.0);
+            if r < 4.0 * max_d {
+                let slack = (max_d - r).max(0.0);
                 let (d2, p, it) =
                     self.sample_bound2_retry(x, *near, lists, extra, slack * slack, max2);
                 if p != NONE {
@@ -354,7 +216,149 @@ impl<'a> State<'a> {
             push_children(stack, t, depth, found);
         }
         // An approximate certificate is recorded negated.
-        let b = reached.min(self.max_d);
+        let b = reached.min(max_d);
         Some(if approx { -b } else { b })
     }
+}
+
+/// Certifies every new face (closed triangle) within `max_distance` of
+/// the input; see [`Input::certify_triangle`].
+pub(super) fn check_samples(
+    inp: &Input,
+    clusters: &Clusters,
+    filing: &Filing,
+    scratch: &mut Scratch,
+    max_d: f64,
+    kept: u32,
+    removed: u32,
+) -> bool {
+    let max_d2 = max_d * max_d;
+    let nr = scratch.rfaces.len();
+    // Candidate start vertices per new face: the reassigned vertices it
+    // receives, and the first ones of its list when it keeps it.
+    scratch.bucket_off.clear();
+    scratch.bucket_off.resize(nr + 1, 0);
+    for &f in &scratch.tface {
+        let s = filing.fd[f as usize].fslot;
+        if s & OUTER_BIT == 0 {
+            scratch.bucket_off[s as usize + 1] += 1;
+        }
+    }
+    for s in 0..nr {
+        let mut extra = 0;
+        if !scratch.refresh[s] {
+            let mut p = filing.fd[scratch.rfaces[s] as usize].head;
+            while p != NONE && extra < LIST_CANDIDATES {
+                extra += 1;
+                p = filing.next[p as usize];
+            }
+        }
+        scratch.bucket_off[s + 1] += scratch.bucket_off[s] + extra;
+    }
+    scratch.bucket.clear();
+    scratch.bucket.resize(scratch.bucket_off[nr] as usize, 0);
+    scratch.nbr.clear();
+    scratch.nbr.extend_from_slice(&scratch.bucket_off[..nr]);
+    for i in 0..scratch.aff.len() {
+        let s = filing.fd[scratch.tface[i] as usize].fslot;
+        if s & OUTER_BIT == 0 {
+            let k = &mut scratch.nbr[s as usize];
+            scratch.bucket[*k as usize] = scratch.aff_rep[i];
+            *k += 1;
+        }
+    }
+    for s in 0..nr {
+        if !scratch.refresh[s] {
+            let mut p = filing.fd[scratch.rfaces[s] as usize].head;
+            while p != NONE && scratch.nbr[s] < scratch.bucket_off[s + 1] {
+                scratch.bucket[scratch.nbr[s] as usize] = clusters.crep[p as usize];
+                scratch.nbr[s] += 1;
+                p = filing.next[p as usize];
+            }
+        }
+    }
+    // The whole star at once: every new face has the new vertex K and two
+    // rim vertices as corners, so it lies in the ball around K through
+    // the farthest rim vertex, and it is certified when K's bound plus
+    // that radius is at most `max_distance` (or, by convexity, when every
+    // corner is within `max_distance` of the input triangle found for K).
+    let Some(k_pos) = scratch.rgeom.first().map(|g| g.a) else {
+        return true;
+    };
+    let star_r = scratch
+        .rgeom
+        .iter()
+        .map(|g| (g.b - k_pos).length_squared())
+        .fold(0.0, f64::max)
+        .sqrt();
+    let slack = (max_d - star_r).max(0.0);
+    // The kept vertex's input position is an input point: often enough.
+    let direct = (k_pos - inp.input[kept as usize]).length();
+    if direct <= slack {
+        scratch.rbound.clear();
+        scratch.rbound.resize(nr, direct + star_r);
+        return true;
+    }
+    let (d2, mut near, it) = inp.sample_bound2_retry(
+        k_pos,
+        kept,
+        &[&scratch.aff_rep, &scratch.bucket],
+        &[kept, removed],
+        slack * slack,
+        max_d2,
+    );
+    if d2 > max_d2 {
+        return false;
+    }
+    scratch.rbound.clear();
+    let mut star = f64::INFINITY;
+    if d2 <= slack * slack {
+        star = d2.sqrt() + star_r;
+    }
+    if it != NONE {
+        let conv = scratch
+            .rgeom
+            .iter()
+            .map(|g| inp.tri_dist2(g.b, it))
+            .fold(inp.tri_dist2(k_pos, it), f64::max);
+        if conv <= max_d2 {
+            star = star.min(conv.sqrt());
+        }
+    }
+    if star <= max_d {
+        scratch.rbound.resize(nr, star);
+        return true;
+    }
+    let mut stack = std::mem::take(&mut scratch.stack);
+    let mut ok = true;
+    for s in 0..nr {
+        let g = scratch.rgeom[s];
+        let [_, a_id, b_id] = scratch.rtri[s];
+        let own =
+            &scratch.bucket[scratch.bucket_off[s] as usize..scratch.bucket_off[s + 1] as usize];
+        let lists: [&[u32]; 2] = [
+            own,
+            if own.is_empty() {
+                &scratch.aff_rep
+            } else {
+                &[]
+            },
+        ];
+        match inp.certify_triangle(
+            [g.a, g.b, g.c],
+            &mut near,
+            &lists,
+            &[kept, removed, a_id, b_id],
+            &mut stack,
+            max_d,
+        ) {
+            Some(b) => scratch.rbound.push(b),
+            None => {
+                ok = false;
+                break;
+            }
+        }
+    }
+    scratch.stack = stack;
+    ok
 }

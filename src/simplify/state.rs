@@ -6,8 +6,7 @@ use super::*;
 
 pub(super) struct State<'a> {
     pub(super) inp: Input<'a>,
-    pub(super) pm: ProgressiveMesh,
-    pub(super) pos: Vec<DVec3>,
+    pub(super) mesh: CoarseMesh,
     pub(super) quad: Vec<Quadric>,
     /// Clock (collapse count) at which each vertex last changed.
     pub(super) changed: Vec<u32>,
@@ -19,7 +18,6 @@ pub(super) struct State<'a> {
     pub(super) parked: Vec<Vec<u32>>,
     pub(super) has_parked: Vec<bool>,
     pub(super) max_d: f64,
-    pub(super) max_d2: f64,
     pub(super) stats: SimplifyStats,
     pub(super) clusters: Clusters,
     pub(super) filing: Filing,
@@ -37,6 +35,24 @@ pub(super) struct Input<'a> {
     pub(super) vv: Vec<u32>,
     /// Per input triangle: largest distance of one of its points to its nearest corner.
     pub(super) rho: Vec<f64>,
+}
+
+/// The progressive mesh being collapsed and the positions of its vertices
+/// (indexed by original vertex id).
+pub(super) struct CoarseMesh {
+    pub(super) pm: ProgressiveMesh,
+    pub(super) pos: Vec<DVec3>,
+}
+
+/// The coarse faces as they would be after the evaluated collapse: the new
+/// faces and those just outside them from the scratch of the evaluation,
+/// the others as they are (all of them as they are when nothing is being
+/// evaluated, the stamps being stale).
+#[derive(Clone, Copy)]
+pub(super) struct FacesAfter<'a> {
+    pub(super) mesh: &'a CoarseMesh,
+    pub(super) fd: &'a [FaceData],
+    pub(super) scratch: &'a Scratch,
 }
 
 /// Input vertices grouped in clusters (grid cells of side `CLUSTER_CELL * max_d`): a
