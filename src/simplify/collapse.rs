@@ -174,13 +174,19 @@ impl<'a> State<'a> {
                 pos: input.to_vec(),
             },
             quad,
-            changed,
-            clock: 0,
-            nstamp: vec![0; n],
-            nclock: 0,
-            heap: Heap::default(),
-            parked: vec![Vec::new(); n],
-            has_parked: vec![false; n],
+            queue: Queue {
+                heap: Heap::default(),
+                changed,
+                clock: 0,
+            },
+            link: LinkMarks {
+                nstamp: vec![0; n],
+                nclock: 0,
+            },
+            parked: Parked {
+                lists: vec![Vec::new(); n],
+                has_parked: vec![false; n],
+            },
             max_d,
             stats: SimplifyStats::default(),
             clusters: Clusters {
@@ -229,100 +235,28 @@ impl<'a> State<'a> {
             for i in 0..3 {
                 let (a, b) = (t[i], t[(i + 1) % 3]);
                 if a < b {
-                    if let Some(e) = st.entry(a, b, 0) {
+                    if let Some(e) = st.queue.entry(&st.quad, &st.mesh.pos, a, b, 0) {
                         entries.push(e);
                     }
                 }
             }
         }
-        st.heap = Heap::from_vec(entries);
+        st.queue.heap = Heap::from_vec(entries);
         st
-    }
-
-    /// The first placement alone when it is the quadric optimum (the
-    /// common case, without evaluating the fallbacks).
-    pub(super) fn optimal_placement(&self, a: u32, b: u32) -> Option<(DVec3, f64)> {
-        let q = self.quad[a as usize].add(&self.quad[b as usize]);
-        let (pa, pb) = (self.mesh.pos[a as usize], self.mesh.pos[b as usize]);
-        let x = q.optimum()?;
-        ((x - 0.5 * (pa + pb)).length_squared() <= (pa - pb).length_squared())
-            .then(|| (x, q.eval(x)))
-    }
-
-    pub(super) fn placements(&self, a: u32, b: u32) -> Placements {
-        let q = self.quad[a as usize].add(&self.quad[b as usize]);
-        let (pa, pb) = (self.mesh.pos[a as usize], self.mesh.pos[b as usize]);
-        let mid = 0.5 * (pa + pb);
-        let mut p = Placements {
-            pos: [DVec3::ZERO; 4],
-            cost: [0.0; 4],
-            optimal: false,
-            len: 0,
-        };
-        if let Some(x) = q.optimum() {
-            if (x - mid).length_squared() <= (pa - pb).length_squared() {
-                p.pos[0] = x;
-                p.cost[0] = q.eval(x);
-                p.optimal = true;
-                p.len = 1;
-            }
-        }
-        let mut three = [
-            (q.eval(pa), 0u8, pa),
-            (q.eval(pb), 1, pb),
-            (q.eval(mid), 2, mid),
-        ];
-        three.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        for (c, _, x) in three {
-            // Keep the order monotone even if rounding put the optimum above an endpoint.
-            let c = if p.len > 0 {
-                c.max(p.cost[p.len - 1])
-            } else {
-                c
-            };
-            p.pos[p.len] = x;
-            p.cost[p.len] = c;
-            p.len += 1;
-        }
-        p
-    }
-
-    pub(super) fn entry(&self, a: u32, b: u32, stage: usize) -> Option<Entry> {
-        let (a, b) = (a.min(b), a.max(b));
-        if stage == 0 {
-            if let Some((_, c)) = self.optimal_placement(a, b) {
-                return Some(Entry {
-                    cost: (c as f32).max(0.0),
-                    a,
-                    b,
-                    stamp_stage: self.clock << 2,
-                });
-            }
-        }
-        let p = self.placements(a, b);
-        (stage < p.len).then(|| Entry {
-            cost: (p.cost[stage] as f32).max(0.0),
-            a,
-            b,
-            stamp_stage: (self.clock << 2) | stage as u32,
-        })
-    }
-
-    pub(super) fn push(&mut self, a: u32, b: u32, stage: usize) {
-        if let Some(e) = self.entry(a, b, stage) {
-            self.heap.push(e);
-        }
     }
 
     pub(super) fn run(&mut self, progress: &mut Progress) -> Result<()> {
         let n0 = self.mesh.pm.alive_vertices() as f64;
-        while let Some(e) = self.heap.pop() {
+        while let Some(e) = self.queue.heap.pop() {
             self.stats.pops += 1;
             // Drop the stale entries once they outnumber the live edges.
-            if self.heap.len() > 4 * self.mesh.pm.alive_vertices() + 1024 {
-                let v = std::mem::take(&mut self.heap).0;
-                let v: Vec<Entry> = v.into_iter().filter(|e| self.valid(e)).collect();
-                self.heap = Heap::from_vec(v);
+            if self.queue.heap.len() > 4 * self.mesh.pm.alive_vertices() + 1024 {
+                let v = std::mem::take(&mut self.queue.heap).0;
+                let v: Vec<Entry> = v
+                    .into_iter()
+                    .filter(|e| self.queue.valid(&self.mesh.pm, e))
+                    .collect();
+                self.queue.heap = Heap::from_vec(v);
             }
             if self.stats.pops % PROGRESS_EVERY == 0 {
                 let done = 1.0 - self.mesh.pm.alive_vertices() as f64 / n0;
@@ -331,25 +265,26 @@ impl<'a> State<'a> {
             // Two stages: the next entry's face lists were asked for at the
             // previous pop; now their faces' corners; and the lists of the
             // entry after it (the best child of the root).
-            if let Some(next) = self.heap.0.first() {
-                self.prefetch_vertex(next.a);
-                self.prefetch_vertex(next.b);
-                self.prefetch_ring(next.a);
-                self.prefetch_ring(next.b);
-                let kids = &self.heap.0[1.min(self.heap.0.len())..5.min(self.heap.0.len())];
+            if let Some(next) = self.queue.heap.0.first() {
+                prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, next.a);
+                prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, next.b);
+                prefetch_ring(&self.mesh, next.a);
+                prefetch_ring(&self.mesh, next.b);
+                let kids = &self.queue.heap.0
+                    [1.min(self.queue.heap.0.len())..5.min(self.queue.heap.0.len())];
                 if let Some(second) = kids.iter().max() {
-                    self.prefetch_vertex(second.a);
-                    self.prefetch_vertex(second.b);
+                    prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, second.a);
+                    prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, second.b);
                 }
             }
             let (a, b) = (e.a, e.b);
             let stage = e.stage();
-            if !self.valid(&e) {
+            if !self.queue.valid(&self.mesh.pm, &e) {
                 self.stats.stale += 1;
                 continue;
             }
             let fast = if stage == 0 {
-                self.optimal_placement(a, b)
+                optimal_placement(&self.quad, &self.mesh.pos, a, b)
             } else {
                 None
             };
@@ -361,7 +296,7 @@ impl<'a> State<'a> {
                     optimal: true,
                     len: 4,
                 },
-                None => self.placements(a, b),
+                None => placements(&self.quad, &self.mesh.pos, a, b),
             };
             let target = pl.pos[stage];
             let (pa, pb) = (self.mesh.pos[a as usize], self.mesh.pos[b as usize]);
@@ -372,12 +307,12 @@ impl<'a> State<'a> {
             } else {
                 (b, a)
             };
-            let link_ok = self.link_condition(removed, kept);
+            let link_ok = self.link.link_condition(&self.mesh.pm, removed, kept);
             debug_assert_eq!(link_ok, self.mesh.pm.can_collapse(removed, kept));
             if !link_ok {
                 // The link condition only changes with the neighbourhood: park.
                 self.stats.rejected_link += 1;
-                self.park(a, b);
+                self.parked.park(a, b);
                 continue;
             }
             match self.evaluate(removed, kept, target) {
@@ -398,166 +333,15 @@ impl<'a> State<'a> {
                         Verdict::Ok => {}
                     }
                     if stage + 1 < pl.len {
-                        self.push(a, b, stage + 1);
+                        self.queue.push(&self.quad, &self.mesh.pos, a, b, stage + 1);
                     } else {
-                        self.park(a, b);
+                        self.parked.park(a, b);
                     }
                 }
             }
         }
         progress.report(Stage::Simplify, 1.0)?;
         Ok(())
-    }
-
-    /// Asks the cache for what the next collapse (usually the next entry
-    /// of the queue) reads first about vertex `v`: on large meshes the loop
-    /// waits mostly on the first touch of a neighbourhood. Only a hint: no
-    /// effect on the results.
-    #[inline]
-    pub(super) fn prefetch_vertex(&self, v: u32) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            let v = v as usize;
-            let faces = self.mesh.pm.faces_of(v as u32);
-            // SAFETY: prefetching is a hint; the addresses are of live
-            // allocations (in bounds), and nothing is dereferenced.
-            unsafe {
-                _mm_prefetch(self.changed.as_ptr().add(v) as *const i8, _MM_HINT_T0);
-                _mm_prefetch(self.mesh.pos.as_ptr().add(v) as *const i8, _MM_HINT_T0);
-                let q = self.quad.as_ptr().add(v) as *const i8;
-                _mm_prefetch(q, _MM_HINT_T0);
-                _mm_prefetch(q.add(64), _MM_HINT_T0);
-                _mm_prefetch(faces.as_ptr() as *const i8, _MM_HINT_T0);
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = v;
-    }
-
-    /// As [`prefetch_vertex`](Self::prefetch_vertex), for the positions
-    /// of the corners of the faces around `v` (reads its face list).
-    #[inline]
-    pub(super) fn prefetch_ring(&self, v: u32) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            for &f in self.mesh.pm.faces_of(v) {
-                for w in self.mesh.pm.tri(f) {
-                    // SAFETY: as in `prefetch_vertex`.
-                    unsafe {
-                        _mm_prefetch(
-                            self.mesh.pos.as_ptr().add(w as usize) as *const i8,
-                            _MM_HINT_T0,
-                        );
-                    }
-                }
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = v;
-    }
-
-    /// As [`prefetch_vertex`](Self::prefetch_vertex), for the quadric of
-    /// `v` alone (the pushes of a commit read those of every neighbour).
-    #[inline]
-    pub(super) fn prefetch_quadric(&self, v: u32) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            // SAFETY: as in `prefetch_vertex`.
-            unsafe {
-                let q = self.quad.as_ptr().add(v as usize) as *const i8;
-                _mm_prefetch(q, _MM_HINT_T0);
-                _mm_prefetch(q.add(64), _MM_HINT_T0);
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = v;
-    }
-
-    /// [`ProgressiveMesh::can_collapse`] in linear time (the same answer,
-    /// checked in debug builds): more than 4 vertices, the edge exists with
-    /// two distinct opposite corners, and the ends have no other common
-    /// neighbour. Marks the neighbours of `kept` with the evaluation stamp
-    /// array of the faces' scratch (`nstamp`).
-    pub(super) fn link_condition(&mut self, removed: u32, kept: u32) -> bool {
-        if self.mesh.pm.alive_vertices() <= 4 {
-            return false;
-        }
-        let Some([f_ab, f_ba]) = self.mesh.pm.edge_faces(kept, removed) else {
-            return false;
-        };
-        let third = |t: [u32; 3]| {
-            t.into_iter()
-                .find(|&w| w != kept && w != removed)
-                .unwrap_or(NONE)
-        };
-        let (left, right) = (third(self.mesh.pm.tri(f_ab)), third(self.mesh.pm.tri(f_ba)));
-        if left == right {
-            return false;
-        }
-        self.nclock = self.nclock.wrapping_add(1);
-        if self.nclock == 0 {
-            self.nstamp.fill(0);
-            self.nclock = 1;
-        }
-        let mark = self.nclock;
-        for &f in self.mesh.pm.faces_of(kept) {
-            for w in self.mesh.pm.tri(f) {
-                self.nstamp[w as usize] = mark;
-            }
-        }
-        for &f in self.mesh.pm.faces_of(removed) {
-            for w in self.mesh.pm.tri(f) {
-                if w != kept
-                    && w != removed
-                    && w != left
-                    && w != right
-                    && self.nstamp[w as usize] == mark
-                {
-                    return false;
-                }
-            }
-        }
-        true
-    }
-
-    /// Whether neither end of the entry's edge changed since it was queued.
-    #[inline]
-    /// (A dead vertex has `changed = u32::MAX`, so one array answers both.)
-    pub(super) fn valid(&self, e: &Entry) -> bool {
-        debug_assert!(
-            self.mesh.pm.is_vertex_alive(e.a) && self.mesh.pm.is_vertex_alive(e.b)
-                || self.changed[e.a as usize] == u32::MAX
-                || self.changed[e.b as usize] == u32::MAX
-        );
-        self.changed[e.a as usize] <= e.stamp() && self.changed[e.b as usize] <= e.stamp()
-    }
-
-    pub(super) fn park(&mut self, a: u32, b: u32) {
-        self.parked[a as usize].push(b);
-        self.parked[b as usize].push(a);
-        self.has_parked[a as usize] = true;
-        self.has_parked[b as usize] = true;
-    }
-
-    /// Corners of face `f` after collapsing `removed` into `kept`, rotated
-    /// so that `kept` comes first.
-    pub(super) fn rotated(&self, f: u32, removed: u32, kept: u32) -> [u32; 3] {
-        let mut t = self.mesh.pm.tri(f);
-        for w in &mut t {
-            if *w == removed {
-                *w = kept;
-            }
-        }
-        if t[1] == kept {
-            [t[1], t[2], t[0]]
-        } else if t[2] == kept {
-            [t[2], t[0], t[1]]
-        } else {
-            t
-        }
     }
 
     pub(super) fn evaluate(&mut self, removed: u32, kept: u32, target: DVec3) -> Verdict {
@@ -590,7 +374,7 @@ impl<'a> State<'a> {
                     continue;
                 }
                 let old = self.mesh.pm.tri(f).map(|w| self.mesh.pos[w as usize]);
-                let t = self.rotated(f, removed, kept);
+                let t = self.mesh.rotated(f, removed, kept);
                 let new = [
                     target,
                     self.mesh.pos[t[1] as usize],
@@ -666,57 +450,10 @@ impl<'a> State<'a> {
         self.stats.collapses += 1;
         self.mesh.pos[kept as usize] = target;
         self.quad[kept as usize] = self.quad[kept as usize].add(&self.quad[removed as usize]);
-        self.clock += 1;
-        self.changed[kept as usize] = self.clock;
-        self.changed[removed as usize] = u32::MAX;
-        for k in 0..self.scratch.rfaces.len() + 2 {
-            let (f, refresh) = if k < 2 {
-                (self.scratch.dead[k], true)
-            } else {
-                (self.scratch.rfaces[k - 2], self.scratch.refresh[k - 2])
-            };
-            if refresh {
-                let f = f as usize;
-                self.filing.fd[f].head = NONE;
-                self.filing.fd[f].thead = NONE;
-                self.filing.fd[f].acc = 0.0;
-                self.filing.fd[f].top = f64::NEG_INFINITY;
-            } else {
-                self.filing.fd[f as usize].acc = self.scratch.racc[k - 2];
-            }
-        }
-        for i in 0..self.scratch.aff.len() {
-            let p = self.scratch.aff[i] as usize;
-            let f = self.scratch.tface[i] as usize;
-            let e = self.scratch.tdist[i] - self.filing.fd[f].acc;
-            self.filing.assign[p] = f as u32;
-            self.filing.ebase[p] = e;
-            self.filing.lgood[p] = self.scratch.tgood[i];
-            let extra = if self.scratch.tgood[i] {
-                self.clusters.csig[p]
-            } else {
-                self.clusters.crad[p]
-            };
-            self.filing.fd[f].top = self.filing.fd[f].top.max(e + extra);
-            self.filing.next[p] = self.filing.fd[f].head;
-            self.filing.fd[f].head = p as u32;
-        }
-        for s in 0..self.scratch.rfaces.len() {
-            self.filing.fd[self.scratch.rfaces[s] as usize].fbound = self.scratch.rbound[s];
-        }
-        for i in 0..self.scratch.taff.len() {
-            let t = self.scratch.taff[i] as usize;
-            let f = self.scratch.ttface[i];
-            self.filing.tassign[t] = f;
-            if f != NONE {
-                let f = f as usize;
-                let e = self.scratch.ttval[i] - self.filing.fd[f].acc;
-                self.filing.tbase[t] = e;
-                self.filing.fd[f].top = self.filing.fd[f].top.max(e);
-                self.filing.tnext[t] = self.filing.fd[f].thead;
-                self.filing.fd[f].thead = t as u32;
-            }
-        }
+        self.queue.clock += 1;
+        self.queue.changed[kept as usize] = self.queue.clock;
+        self.queue.changed[removed as usize] = u32::MAX;
+        self.filing.file_reassigned(&self.clusters, &self.scratch);
         // Neighbours of the kept vertex, sorted (deterministic push order).
         self.scratch.nbr.clear();
         for &f in self.mesh.pm.faces_of(kept) {
@@ -730,10 +467,10 @@ impl<'a> State<'a> {
         self.scratch.nbr.dedup();
         let nbr = std::mem::take(&mut self.scratch.nbr);
         for &w in &nbr {
-            self.prefetch_quadric(w);
+            prefetch_quadric(&self.quad, w);
         }
         for &w in &nbr {
-            self.push(kept, w, 0);
+            self.queue.push(&self.quad, &self.mesh.pos, kept, w, 0);
         }
         // Parked edges of the changed neighbourhood get another chance.
         // (The kept vertex's own edges were all just queued.)
@@ -748,24 +485,20 @@ impl<'a> State<'a> {
     /// Empties the parked list of `x` (and the partners' entries). With
     /// `requeue`, queues those edges again, except the one to `skip`.
     pub(super) fn unpark(&mut self, x: u32, requeue: bool, skip: u32) {
-        // Most vertices have nothing parked: a byte per vertex says so
-        // without touching the list headers (24 bytes each).
-        if !self.has_parked[x as usize] {
-            return;
-        }
-        self.has_parked[x as usize] = false;
-        let list = std::mem::take(&mut self.parked[x as usize]);
-        for &y in &list {
-            let l = &mut self.parked[y as usize];
-            if let Some(i) = l.iter().position(|&z| z == x) {
-                l.swap_remove(i);
+        let State {
+            parked,
+            mesh,
+            stats,
+            queue,
+            quad,
+            ..
+        } = self;
+        parked.unpark(x, |y| {
+            if requeue && y != skip && mesh.pm.is_vertex_alive(y) {
+                stats.retries += 1;
+                queue.push(quad, &mesh.pos, x, y, 0);
             }
-            self.has_parked[y as usize] = !l.is_empty();
-            if requeue && y != skip && self.mesh.pm.is_vertex_alive(y) {
-                self.stats.retries += 1;
-                self.push(x, y, 0);
-            }
-        }
+        });
     }
 
     // ------------------------------------------------------------ final measures
@@ -774,16 +507,314 @@ impl<'a> State<'a> {
     /// parked lists, the input adjacency of the walks), before the final
     /// measurement allocates its BVH: it lowers the peak memory.
     pub(super) fn release_loop_buffers(&mut self) {
-        self.heap = Heap::default();
+        self.queue.heap = Heap::default();
         self.quad = Vec::new();
-        self.parked = Vec::new();
-        self.has_parked = Vec::new();
-        self.changed = Vec::new();
-        self.nstamp = Vec::new();
+        self.parked.lists = Vec::new();
+        self.parked.has_parked = Vec::new();
+        self.queue.changed = Vec::new();
+        self.link.nstamp = Vec::new();
         self.inp.vv = Vec::new();
         self.inp.vt = VertexFaces::default();
         self.scratch.bucket = Vec::new();
         self.scratch.stack = Vec::new();
+    }
+}
+
+/// The first placement alone when it is the quadric optimum (the
+/// common case, without evaluating the fallbacks).
+pub(super) fn optimal_placement(
+    quad: &[Quadric],
+    pos: &[DVec3],
+    a: u32,
+    b: u32,
+) -> Option<(DVec3, f64)> {
+    let q = quad[a as usize].add(&quad[b as usize]);
+    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+    let x = q.optimum()?;
+    ((x - 0.5 * (pa + pb)).length_squared() <= (pa - pb).length_squared()).then(|| (x, q.eval(x)))
+}
+
+pub(super) fn placements(quad: &[Quadric], pos: &[DVec3], a: u32, b: u32) -> Placements {
+    let q = quad[a as usize].add(&quad[b as usize]);
+    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+    let mid = 0.5 * (pa + pb);
+    let mut p = Placements {
+        pos: [DVec3::ZERO; 4],
+        cost: [0.0; 4],
+        optimal: false,
+        len: 0,
+    };
+    if let Some(x) = q.optimum() {
+        if (x - mid).length_squared() <= (pa - pb).length_squared() {
+            p.pos[0] = x;
+            p.cost[0] = q.eval(x);
+            p.optimal = true;
+            p.len = 1;
+        }
+    }
+    let mut three = [
+        (q.eval(pa), 0u8, pa),
+        (q.eval(pb), 1, pb),
+        (q.eval(mid), 2, mid),
+    ];
+    three.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    for (c, _, x) in three {
+        // Keep the order monotone even if rounding put the optimum above an endpoint.
+        let c = if p.len > 0 {
+            c.max(p.cost[p.len - 1])
+        } else {
+            c
+        };
+        p.pos[p.len] = x;
+        p.cost[p.len] = c;
+        p.len += 1;
+    }
+    p
+}
+
+impl Queue {
+    pub(super) fn entry(
+        &self,
+        quad: &[Quadric],
+        pos: &[DVec3],
+        a: u32,
+        b: u32,
+        stage: usize,
+    ) -> Option<Entry> {
+        let (a, b) = (a.min(b), a.max(b));
+        if stage == 0 {
+            if let Some((_, c)) = optimal_placement(quad, pos, a, b) {
+                return Some(Entry {
+                    cost: (c as f32).max(0.0),
+                    a,
+                    b,
+                    stamp_stage: self.clock << 2,
+                });
+            }
+        }
+        let p = placements(quad, pos, a, b);
+        (stage < p.len).then(|| Entry {
+            cost: (p.cost[stage] as f32).max(0.0),
+            a,
+            b,
+            stamp_stage: (self.clock << 2) | stage as u32,
+        })
+    }
+
+    pub(super) fn push(&mut self, quad: &[Quadric], pos: &[DVec3], a: u32, b: u32, stage: usize) {
+        if let Some(e) = self.entry(quad, pos, a, b, stage) {
+            self.heap.push(e);
+        }
+    }
+
+    /// Whether neither end of the entry's edge changed since it was queued.
+    #[inline]
+    /// (A dead vertex has `changed = u32::MAX`, so one array answers both.)
+    pub(super) fn valid(&self, pm: &ProgressiveMesh, e: &Entry) -> bool {
+        debug_assert!(
+            pm.is_vertex_alive(e.a) && pm.is_vertex_alive(e.b)
+                || self.changed[e.a as usize] == u32::MAX
+                || self.changed[e.b as usize] == u32::MAX
+        );
+        self.changed[e.a as usize] <= e.stamp() && self.changed[e.b as usize] <= e.stamp()
+    }
+}
+
+/// Asks the cache for what the next collapse (usually the next entry
+/// of the queue) reads first about vertex `v`: on large meshes the loop
+/// waits mostly on the first touch of a neighbourhood. Only a hint: no
+/// effect on the results.
+#[inline]
+pub(super) fn prefetch_vertex(mesh: &CoarseMesh, changed: &[u32], quad: &[Quadric], v: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let v = v as usize;
+        let faces = mesh.pm.faces_of(v as u32);
+        // SAFETY: prefetching is a hint; the addresses are of live
+        // allocations (in bounds), and nothing is dereferenced.
+        unsafe {
+            _mm_prefetch(changed.as_ptr().add(v) as *const i8, _MM_HINT_T0);
+            _mm_prefetch(mesh.pos.as_ptr().add(v) as *const i8, _MM_HINT_T0);
+            let q = quad.as_ptr().add(v) as *const i8;
+            _mm_prefetch(q, _MM_HINT_T0);
+            _mm_prefetch(q.add(64), _MM_HINT_T0);
+            _mm_prefetch(faces.as_ptr() as *const i8, _MM_HINT_T0);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = v;
+}
+
+/// As [`prefetch_vertex`], for the positions
+/// of the corners of the faces around `v` (reads its face list).
+#[inline]
+pub(super) fn prefetch_ring(mesh: &CoarseMesh, v: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        for &f in mesh.pm.faces_of(v) {
+            for w in mesh.pm.tri(f) {
+                // SAFETY: as in `prefetch_vertex`.
+                unsafe {
+                    _mm_prefetch(mesh.pos.as_ptr().add(w as usize) as *const i8, _MM_HINT_T0);
+                }
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = v;
+}
+
+/// As [`prefetch_vertex`], for the quadric of
+/// `v` alone (the pushes of a commit read those of every neighbour).
+#[inline]
+pub(super) fn prefetch_quadric(quad: &[Quadric], v: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: as in `prefetch_vertex`.
+        unsafe {
+            let q = quad.as_ptr().add(v as usize) as *const i8;
+            _mm_prefetch(q, _MM_HINT_T0);
+            _mm_prefetch(q.add(64), _MM_HINT_T0);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = v;
+}
+
+impl LinkMarks {
+    /// [`ProgressiveMesh::can_collapse`] in linear time (the same answer,
+    /// checked in debug builds): more than 4 vertices, the edge exists with
+    /// two distinct opposite corners, and the ends have no other common
+    /// neighbour. Marks the neighbours of `kept` with the evaluation stamp
+    /// array of the faces' scratch (`nstamp`).
+    pub(super) fn link_condition(&mut self, pm: &ProgressiveMesh, removed: u32, kept: u32) -> bool {
+        if pm.alive_vertices() <= 4 {
+            return false;
+        }
+        let Some([f_ab, f_ba]) = pm.edge_faces(kept, removed) else {
+            return false;
+        };
+        let third = |t: [u32; 3]| {
+            t.into_iter()
+                .find(|&w| w != kept && w != removed)
+                .unwrap_or(NONE)
+        };
+        let (left, right) = (third(pm.tri(f_ab)), third(pm.tri(f_ba)));
+        if left == right {
+            return false;
+        }
+        self.nclock = self.nclock.wrapping_add(1);
+        if self.nclock == 0 {
+            self.nstamp.fill(0);
+            self.nclock = 1;
+        }
+        let mark = self.nclock;
+        for &f in pm.faces_of(kept) {
+            for w in pm.tri(f) {
+                self.nstamp[w as usize] = mark;
+            }
+        }
+        for &f in pm.faces_of(removed) {
+            for w in pm.tri(f) {
+                if w != kept
+                    && w != removed
+                    && w != left
+                    && w != right
+                    && self.nstamp[w as usize] == mark
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+impl Parked {
+    pub(super) fn park(&mut self, a: u32, b: u32) {
+        self.lists[a as usize].push(b);
+        self.lists[b as usize].push(a);
+        self.has_parked[a as usize] = true;
+        self.has_parked[b as usize] = true;
+    }
+
+    /// Empties the parked list of `x` (and the partners' entries), calling
+    /// `each` with every partner.
+    pub(super) fn unpark(&mut self, x: u32, mut each: impl FnMut(u32)) {
+        // Most vertices have nothing parked: a byte per vertex says so
+        // without touching the list headers (24 bytes each).
+        if !self.has_parked[x as usize] {
+            return;
+        }
+        self.has_parked[x as usize] = false;
+        let list = std::mem::take(&mut self.lists[x as usize]);
+        for &y in &list {
+            let l = &mut self.lists[y as usize];
+            if let Some(i) = l.iter().position(|&z| z == x) {
+                l.swap_remove(i);
+            }
+            self.has_parked[y as usize] = !l.is_empty();
+            each(y);
+        }
+    }
+}
+
+impl Filing {
+    /// Files, once the evaluated collapse is committed, the reassigned
+    /// clusters and input triangles under their new faces, with the drift
+    /// of the changed faces and the new faces' simplified-to-input bounds.
+    pub(super) fn file_reassigned(&mut self, clusters: &Clusters, scratch: &Scratch) {
+        for k in 0..scratch.rfaces.len() + 2 {
+            let (f, refresh) = if k < 2 {
+                (scratch.dead[k], true)
+            } else {
+                (scratch.rfaces[k - 2], scratch.refresh[k - 2])
+            };
+            if refresh {
+                let f = f as usize;
+                self.fd[f].head = NONE;
+                self.fd[f].thead = NONE;
+                self.fd[f].acc = 0.0;
+                self.fd[f].top = f64::NEG_INFINITY;
+            } else {
+                self.fd[f as usize].acc = scratch.racc[k - 2];
+            }
+        }
+        for i in 0..scratch.aff.len() {
+            let p = scratch.aff[i] as usize;
+            let f = scratch.tface[i] as usize;
+            let e = scratch.tdist[i] - self.fd[f].acc;
+            self.assign[p] = f as u32;
+            self.ebase[p] = e;
+            self.lgood[p] = scratch.tgood[i];
+            let extra = if scratch.tgood[i] {
+                clusters.csig[p]
+            } else {
+                clusters.crad[p]
+            };
+            self.fd[f].top = self.fd[f].top.max(e + extra);
+            self.next[p] = self.fd[f].head;
+            self.fd[f].head = p as u32;
+        }
+        for s in 0..scratch.rfaces.len() {
+            self.fd[scratch.rfaces[s] as usize].fbound = scratch.rbound[s];
+        }
+        for i in 0..scratch.taff.len() {
+            let t = scratch.taff[i] as usize;
+            let f = scratch.ttface[i];
+            self.tassign[t] = f;
+            if f != NONE {
+                let f = f as usize;
+                let e = scratch.ttval[i] - self.fd[f].acc;
+                self.tbase[t] = e;
+                self.fd[f].top = self.fd[f].top.max(e);
+                self.tnext[t] = self.fd[f].thead;
+                self.fd[f].thead = t as u32;
+            }
+        }
     }
 }
 
@@ -803,6 +834,24 @@ impl Scratch {
 }
 
 impl CoarseMesh {
+    /// Corners of face `f` after collapsing `removed` into `kept`, rotated
+    /// so that `kept` comes first.
+    pub(super) fn rotated(&self, f: u32, removed: u32, kept: u32) -> [u32; 3] {
+        let mut t = self.pm.tri(f);
+        for w in &mut t {
+            if *w == removed {
+                *w = kept;
+            }
+        }
+        if t[1] == kept {
+            [t[1], t[2], t[0]]
+        } else if t[2] == kept {
+            [t[2], t[0], t[1]]
+        } else {
+            t
+        }
+    }
+
     pub(super) fn geom(&self, f: u32) -> Geom {
         let [a, b, c] = self.pm.tri(f).map(|v| self.pos[v as usize]);
         Geom::new(a, b, c)

@@ -50,6 +50,14 @@ impl Ord for Entry {
     }
 }
 
+/// The queue of candidate collapses, with what tells its stale entries.
+pub(super) struct Queue {
+    pub(super) heap: Heap,
+    /// Clock (collapse count) at which each vertex last changed.
+    pub(super) changed: Vec<u32>,
+    pub(super) clock: u32,
+}
+
 /// A 4-ary max-heap of entries (in the order of [`Entry::cmp`]: the
 /// cheapest first). Four 16-byte children fill one cache line, so a pop
 /// costs about half the cache misses of a binary heap on large meshes.

@@ -8,20 +8,27 @@ pub(super) struct State<'a> {
     pub(super) inp: Input<'a>,
     pub(super) mesh: CoarseMesh,
     pub(super) quad: Vec<Quadric>,
-    /// Clock (collapse count) at which each vertex last changed.
-    pub(super) changed: Vec<u32>,
-    pub(super) clock: u32,
-    /// Scratch marks of the link condition.
-    pub(super) nstamp: Vec<u32>,
-    pub(super) nclock: u32,
-    pub(super) heap: Heap,
-    pub(super) parked: Vec<Vec<u32>>,
-    pub(super) has_parked: Vec<bool>,
+    pub(super) queue: Queue,
+    pub(super) link: LinkMarks,
+    pub(super) parked: Parked,
     pub(super) max_d: f64,
     pub(super) stats: SimplifyStats,
     pub(super) clusters: Clusters,
     pub(super) filing: Filing,
     pub(super) scratch: Scratch,
+}
+
+/// Scratch marks of the link condition.
+pub(super) struct LinkMarks {
+    pub(super) nstamp: Vec<u32>,
+    pub(super) nclock: u32,
+}
+
+/// The refused edges waiting for a change of their neighbourhood, listed
+/// at both ends.
+pub(super) struct Parked {
+    pub(super) lists: Vec<Vec<u32>>,
+    pub(super) has_parked: Vec<bool>,
 }
 
 /// The input mesh and its adjacency (compressed rows), read-only during the run.
