@@ -345,76 +345,17 @@ impl<'a> State<'a> {
     }
 
     pub(super) fn evaluate(&mut self, removed: u32, kept: u32, target: DVec3) -> Verdict {
-        let stamp = self.scratch.next_stamp(&mut self.filing);
-        let dead = self
-            .mesh
-            .pm
-            .edge_faces(kept, removed)
-            .expect("can_collapse checked the edge");
-        self.scratch.dead = dead;
-        self.scratch.rfaces.clear();
-        self.scratch.rtri.clear();
-        self.scratch.rgeom.clear();
-        self.scratch.racc.clear();
-        self.scratch.refresh.clear();
-        self.scratch.outer.clear();
-        self.scratch.ogeom.clear();
-        self.scratch.outer_ready = false;
-        for &d in &dead {
-            self.filing.fd[d as usize].fstamp = stamp;
-            self.filing.fd[d as usize].fslot = DEAD_SLOT;
-        }
-        let cos_max = MAX_NORMAL_TURN_DEG.to_radians().cos();
-        let mut old_quality = f64::INFINITY;
-        let mut new_quality = f64::INFINITY;
-        for v in [kept, removed] {
-            for i in 0..self.mesh.pm.faces_of(v).len() {
-                let f = self.mesh.pm.faces_of(v)[i];
-                if f == dead[0] || f == dead[1] {
-                    continue;
-                }
-                let old = self.mesh.pm.tri(f).map(|w| self.mesh.pos[w as usize]);
-                let t = self.mesh.rotated(f, removed, kept);
-                let new = [
-                    target,
-                    self.mesh.pos[t[1] as usize],
-                    self.mesh.pos[t[2] as usize],
-                ];
-                let n_old = (old[1] - old[0]).cross(old[2] - old[0]);
-                let n_new = (new[1] - new[0]).cross(new[2] - new[0]);
-                let (lo, ln) = (n_old.length(), n_new.length());
-                if !(n_old.dot(n_new) > cos_max * lo * ln) {
-                    return Verdict::Fold;
-                }
-                old_quality = old_quality.min(quality(old, lo));
-                new_quality = new_quality.min(quality(new, ln));
-                self.filing.fd[f as usize].fstamp = stamp;
-                self.filing.fd[f as usize].fslot = self.scratch.rfaces.len() as u32;
-                self.scratch.rfaces.push(f);
-                self.scratch.rtri.push(t);
-                self.scratch.rgeom.push(Geom::new(new[0], new[1], new[2]));
-                // One corner moves, from `old_corner` to `target`: every
-                // point of the face moves by at most that much, and so does
-                // the distance of every input element filed under it.
-                let old_corner = self.mesh.pos[v as usize];
-                let racc = self.filing.fd[f as usize].acc + (target - old_corner).length();
-                let top = self.filing.fd[f as usize].top;
-                let refresh = top + racc > self.max_d;
-                self.scratch.racc.push(if refresh { 0.0 } else { racc });
-                self.scratch.refresh.push(refresh);
-            }
-        }
-        if new_quality < MIN_QUALITY && new_quality < old_quality {
-            return Verdict::Quality;
-        }
-        if new_quality < 1e-3
-            && self
-                .scratch
-                .rgeom
-                .iter()
-                .any(|g| predicates::collinear(g.a, g.b, g.c))
-        {
-            return Verdict::Quality;
+        self.scratch.next_stamp(&mut self.filing);
+        if let Err(v) = gather_new_faces(
+            &self.mesh,
+            &mut self.filing.fd,
+            &mut self.scratch,
+            removed,
+            kept,
+            target,
+            self.max_d,
+        ) {
+            return v;
         }
         if !self.filing.reassign(
             &self.clusters,
@@ -518,6 +459,87 @@ impl<'a> State<'a> {
         self.scratch.bucket = Vec::new();
         self.scratch.stack = Vec::new();
     }
+}
+
+/// Fills the scratch with the faces around `kept` as they would be after
+/// collapsing `removed` into it at `target` (marked in their face data, as
+/// are the two faces that vanish) and with the drift of each; refuses the
+/// collapse (`Err`) when one of them would fold or be a sliver.
+pub(super) fn gather_new_faces(
+    mesh: &CoarseMesh,
+    fd: &mut [FaceData],
+    scratch: &mut Scratch,
+    removed: u32,
+    kept: u32,
+    target: DVec3,
+    max_d: f64,
+) -> std::result::Result<(), Verdict> {
+    let stamp = scratch.stamp;
+    let dead = mesh
+        .pm
+        .edge_faces(kept, removed)
+        .expect("can_collapse checked the edge");
+    scratch.dead = dead;
+    scratch.rfaces.clear();
+    scratch.rtri.clear();
+    scratch.rgeom.clear();
+    scratch.racc.clear();
+    scratch.refresh.clear();
+    scratch.outer.clear();
+    scratch.ogeom.clear();
+    scratch.outer_ready = false;
+    for &d in &dead {
+        fd[d as usize].fstamp = stamp;
+        fd[d as usize].fslot = DEAD_SLOT;
+    }
+    let cos_max = MAX_NORMAL_TURN_DEG.to_radians().cos();
+    let mut old_quality = f64::INFINITY;
+    let mut new_quality = f64::INFINITY;
+    for v in [kept, removed] {
+        for i in 0..mesh.pm.faces_of(v).len() {
+            let f = mesh.pm.faces_of(v)[i];
+            if f == dead[0] || f == dead[1] {
+                continue;
+            }
+            let old = mesh.pm.tri(f).map(|w| mesh.pos[w as usize]);
+            let t = mesh.rotated(f, removed, kept);
+            let new = [target, mesh.pos[t[1] as usize], mesh.pos[t[2] as usize]];
+            let n_old = (old[1] - old[0]).cross(old[2] - old[0]);
+            let n_new = (new[1] - new[0]).cross(new[2] - new[0]);
+            let (lo, ln) = (n_old.length(), n_new.length());
+            if !(n_old.dot(n_new) > cos_max * lo * ln) {
+                return Err(Verdict::Fold);
+            }
+            old_quality = old_quality.min(quality(old, lo));
+            new_quality = new_quality.min(quality(new, ln));
+            fd[f as usize].fstamp = stamp;
+            fd[f as usize].fslot = scratch.rfaces.len() as u32;
+            scratch.rfaces.push(f);
+            scratch.rtri.push(t);
+            scratch.rgeom.push(Geom::new(new[0], new[1], new[2]));
+            // One corner moves, from `old_corner` to `target`: every
+            // point of the face moves by at most that much, and so does
+            // the distance of every input element filed under it.
+            let old_corner = mesh.pos[v as usize];
+            let racc = fd[f as usize].acc + (target - old_corner).length();
+            let top = fd[f as usize].top;
+            let refresh = top + racc > max_d;
+            scratch.racc.push(if refresh { 0.0 } else { racc });
+            scratch.refresh.push(refresh);
+        }
+    }
+    if new_quality < MIN_QUALITY && new_quality < old_quality {
+        return Err(Verdict::Quality);
+    }
+    if new_quality < 1e-3
+        && scratch
+            .rgeom
+            .iter()
+            .any(|g| predicates::collinear(g.a, g.b, g.c))
+    {
+        return Err(Verdict::Quality);
+    }
+    Ok(())
 }
 
 /// The first placement alone when it is the quadric optimum (the
