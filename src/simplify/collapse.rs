@@ -41,134 +41,16 @@ impl<'a> State<'a> {
         max_d: f64,
     ) -> State<'a> {
         let n = input.len();
-        let m = itris.len();
-        let mut quad = vec![Quadric::default(); n];
-        for t in itris {
-            let [a, b, c] = t.map(|v| input[v as usize]);
-            let cr = (b - a).cross(c - a);
-            let area = 0.5 * cr.length();
-            let nrm = cr.normalize_or_zero();
-            let q = Quadric::plane(nrm, a, area);
-            for &v in t {
-                quad[v as usize] = quad[v as usize].add(&q);
-                // The isotropic regularizer: REGULARIZE * (area / 3) * |x - v|^2.
-                let w = REGULARIZE * area / 3.0;
-                let p = input[v as usize];
-                quad[v as usize] = quad[v as usize].add(&Quadric {
-                    a: [w, 0.0, 0.0, w, 0.0, w],
-                    b: [-w * p.x, -w * p.y, -w * p.z],
-                    c: w * p.length_squared(),
-                });
-            }
-        }
-        let vt = VertexFaces::new(n, itris);
-        // Neighbours: the corner following each vertex in each of its faces
-        // (each neighbour once, as the mesh is a closed oriented manifold).
-        let vv: Vec<u32> = vt.links(itris).into_iter().map(|l| l[0]).collect();
-        // Each input triangle starts certified by the Lipschitz bound (its
-        // corners are at distance 0) or, when a corner is not L-good, by
-        // convexity on itself.
-        let rho: Vec<f64> = itris
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| input[v as usize]);
-                covering_radius(a, b, c)
-            })
-            .collect();
-        let mut rho_v = vec![0.0f64; n];
-        for (t, tri) in itris.iter().enumerate() {
-            for &v in tri {
-                rho_v[v as usize] = rho_v[v as usize].max(rho[t]);
-            }
-        }
-        // Clusters: sort the used vertices by grid cell, then id.
-        let cell = CLUSTER_CELL * max_d;
-        let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
-        // (The keys are computed once: `floor` inside the comparator was a
-        // tenth of the whole setup.)
-        let mut keyed: Vec<([i64; 3], u32)> = (0..n as u32)
-            .filter(|&v| !vt.of(v).is_empty())
-            .map(|v| (key(input[v as usize]), v))
-            .collect();
-        keyed.sort_unstable();
-        let mut cl = vec![NONE; n];
-        let mut cmem_off = vec![0u32];
-        for (i, &(k, v)) in keyed.iter().enumerate() {
-            if i > 0 && k != keyed[i - 1].0 {
-                cmem_off.push(i as u32);
-            }
-            cl[v as usize] = (cmem_off.len() - 1) as u32;
-        }
-        let order: Vec<u32> = keyed.into_iter().map(|(_, v)| v).collect();
-        cmem_off.push(order.len() as u32);
-        let nc = cmem_off.len() - 1;
-        let cmem = order;
-        let mut ccenter = vec![DVec3::ZERO; nc];
-        let mut crad = vec![0.0f64; nc];
-        let mut csig = vec![0.0f64; nc];
-        let mut crep = vec![NONE; nc];
-        let mut voff = vec![0.0f64; n];
-        for c in 0..nc {
-            let mem = &cmem[cmem_off[c] as usize..cmem_off[c + 1] as usize];
-            let centre = if mem.len() == 1 {
-                input[mem[0] as usize]
-            } else {
-                mem.iter().map(|&v| input[v as usize]).sum::<DVec3>() / mem.len() as f64
-            };
-            ccenter[c] = centre;
-            let mut best = f64::INFINITY;
-            for &v in mem {
-                let o = (input[v as usize] - centre).length();
-                voff[v as usize] = o;
-                crad[c] = crad[c].max(o);
-                csig[c] = csig[c].max(o + rho_v[v as usize]);
-                if o < best {
-                    best = o;
-                    crep[c] = v;
-                }
-            }
-        }
-        // Each cluster starts on the first face of its representative, at
-        // the exact distance of its centre.
-        let mut assign = vec![NONE; nc];
-        let mut ebase = vec![0.0f64; nc];
-        let mut lgood = vec![false; nc];
-        let mut next = vec![NONE; nc];
-        let mut head = vec![NONE; m];
-        let mut top = vec![f64::NEG_INFINITY; m];
-        for c in (0..nc).rev() {
-            let r = crep[c] as usize;
-            let f = vt.of(r as u32)[0];
-            let [a, b, cc] = itris[f as usize].map(|w| input[w as usize]);
-            let d = dist2_point_tri(ccenter[c], a, b, cc).sqrt();
-            assign[c] = f;
-            ebase[c] = d;
-            lgood[c] = d + csig[c] <= max_d;
-            next[c] = head[f as usize];
-            head[f as usize] = c as u32;
-            let t = &mut top[f as usize];
-            *t = t.max(d + if lgood[c] { csig[c] } else { crad[c] });
-        }
-        let mut tassign = vec![NONE; m];
-        let mut thead = vec![NONE; m];
-        for (t, tri) in itris.iter().enumerate() {
-            if tri.iter().any(|&v| !lgood[cl[v as usize] as usize]) {
-                tassign[t] = t as u32;
-                thead[t] = t as u32;
-                top[t] = top[t].max(0.0);
-            }
-        }
+        let quad = vertex_quadrics(input, itris);
+        let inp = Input::new(input, itris);
+        let clusters = Clusters::new(&inp, max_d);
+        let filing = Filing::new(&inp, &clusters, max_d);
+        let nc = clusters.ccenter.len();
         let changed = (0..n as u32)
             .map(|v| if pm.is_vertex_alive(v) { 0 } else { u32::MAX })
             .collect();
         let mut st = State {
-            inp: Input {
-                input,
-                itris,
-                vt,
-                vv,
-                rho,
-            },
+            inp,
             mesh: CoarseMesh {
                 pm,
                 pos: input.to_vec(),
@@ -189,37 +71,8 @@ impl<'a> State<'a> {
             },
             max_d,
             stats: SimplifyStats::default(),
-            clusters: Clusters {
-                cl,
-                voff,
-                cmem_off,
-                cmem,
-                ccenter,
-                crad,
-                csig,
-                crep,
-            },
-            filing: Filing {
-                assign,
-                ebase,
-                lgood,
-                next,
-                fd: (0..m)
-                    .map(|f| FaceData {
-                        acc: 0.0,
-                        top: top[f],
-                        fbound: 0.0,
-                        head: head[f],
-                        thead: thead[f],
-                        fstamp: 0,
-                        fslot: 0,
-                    })
-                    .collect(),
-                tassign,
-                tbase: vec![0.0; m],
-                tnext: vec![NONE; m],
-                tstamp: vec![0; m],
-            },
+            clusters,
+            filing,
             scratch: Scratch {
                 vstamp: vec![0; nc],
                 vslot: vec![0; nc],
@@ -458,6 +311,196 @@ impl<'a> State<'a> {
         self.inp.vt = VertexFaces::default();
         self.scratch.bucket = Vec::new();
         self.scratch.stack = Vec::new();
+    }
+}
+
+/// The plane quadrics of the input faces around each vertex (weighted by
+/// area), with the regularizer.
+fn vertex_quadrics(input: &[DVec3], itris: &[[u32; 3]]) -> Vec<Quadric> {
+    let n = input.len();
+    let mut quad = vec![Quadric::default(); n];
+    for t in itris {
+        let [a, b, c] = t.map(|v| input[v as usize]);
+        let cr = (b - a).cross(c - a);
+        let area = 0.5 * cr.length();
+        let nrm = cr.normalize_or_zero();
+        let q = Quadric::plane(nrm, a, area);
+        for &v in t {
+            quad[v as usize] = quad[v as usize].add(&q);
+            // The isotropic regularizer: REGULARIZE * (area / 3) * |x - v|^2.
+            let w = REGULARIZE * area / 3.0;
+            let p = input[v as usize];
+            quad[v as usize] = quad[v as usize].add(&Quadric {
+                a: [w, 0.0, 0.0, w, 0.0, w],
+                b: [-w * p.x, -w * p.y, -w * p.z],
+                c: w * p.length_squared(),
+            });
+        }
+    }
+    quad
+}
+
+impl<'a> Input<'a> {
+    pub(super) fn new(input: &'a [DVec3], itris: &'a [[u32; 3]]) -> Input<'a> {
+        let n = input.len();
+        let vt = VertexFaces::new(n, itris);
+        // Neighbours: the corner following each vertex in each of its faces
+        // (each neighbour once, as the mesh is a closed oriented manifold).
+        let vv: Vec<u32> = vt.links(itris).into_iter().map(|l| l[0]).collect();
+        let rho: Vec<f64> = itris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| input[v as usize]);
+                covering_radius(a, b, c)
+            })
+            .collect();
+        Input {
+            input,
+            itris,
+            vt,
+            vv,
+            rho,
+        }
+    }
+}
+
+impl Clusters {
+    pub(super) fn new(inp: &Input, max_d: f64) -> Clusters {
+        let (input, itris, vt, rho) = (inp.input, inp.itris, &inp.vt, &inp.rho);
+        let n = input.len();
+        let mut rho_v = vec![0.0f64; n];
+        for (t, tri) in itris.iter().enumerate() {
+            for &v in tri {
+                rho_v[v as usize] = rho_v[v as usize].max(rho[t]);
+            }
+        }
+        // Clusters: sort the used vertices by grid cell, then id.
+        let cell = CLUSTER_CELL * max_d;
+        let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
+        // (The keys are computed once: `floor` inside the comparator was a
+        // tenth of the whole setup.)
+        let mut keyed: Vec<([i64; 3], u32)> = (0..n as u32)
+            .filter(|&v| !vt.of(v).is_empty())
+            .map(|v| (key(input[v as usize]), v))
+            .collect();
+        keyed.sort_unstable();
+        let mut cl = vec![NONE; n];
+        let mut cmem_off = vec![0u32];
+        for (i, &(k, v)) in keyed.iter().enumerate() {
+            if i > 0 && k != keyed[i - 1].0 {
+                cmem_off.push(i as u32);
+            }
+            cl[v as usize] = (cmem_off.len() - 1) as u32;
+        }
+        let order: Vec<u32> = keyed.into_iter().map(|(_, v)| v).collect();
+        cmem_off.push(order.len() as u32);
+        let nc = cmem_off.len() - 1;
+        let cmem = order;
+        let mut ccenter = vec![DVec3::ZERO; nc];
+        let mut crad = vec![0.0f64; nc];
+        let mut csig = vec![0.0f64; nc];
+        let mut crep = vec![NONE; nc];
+        let mut voff = vec![0.0f64; n];
+        for c in 0..nc {
+            let mem = &cmem[cmem_off[c] as usize..cmem_off[c + 1] as usize];
+            let centre = if mem.len() == 1 {
+                input[mem[0] as usize]
+            } else {
+                mem.iter().map(|&v| input[v as usize]).sum::<DVec3>() / mem.len() as f64
+            };
+            ccenter[c] = centre;
+            let mut best = f64::INFINITY;
+            for &v in mem {
+                let o = (input[v as usize] - centre).length();
+                voff[v as usize] = o;
+                crad[c] = crad[c].max(o);
+                csig[c] = csig[c].max(o + rho_v[v as usize]);
+                if o < best {
+                    best = o;
+                    crep[c] = v;
+                }
+            }
+        }
+        Clusters {
+            cl,
+            voff,
+            cmem_off,
+            cmem,
+            ccenter,
+            crad,
+            csig,
+            crep,
+        }
+    }
+}
+
+impl Filing {
+    pub(super) fn new(inp: &Input, clusters: &Clusters, max_d: f64) -> Filing {
+        let (input, itris, vt) = (inp.input, inp.itris, &inp.vt);
+        let Clusters {
+            cl,
+            ccenter,
+            crad,
+            csig,
+            crep,
+            ..
+        } = clusters;
+        let m = itris.len();
+        let nc = ccenter.len();
+        // Each cluster starts on the first face of its representative, at
+        // the exact distance of its centre.
+        let mut assign = vec![NONE; nc];
+        let mut ebase = vec![0.0f64; nc];
+        let mut lgood = vec![false; nc];
+        let mut next = vec![NONE; nc];
+        let mut head = vec![NONE; m];
+        let mut top = vec![f64::NEG_INFINITY; m];
+        for c in (0..nc).rev() {
+            let r = crep[c] as usize;
+            let f = vt.of(r as u32)[0];
+            let [a, b, cc] = itris[f as usize].map(|w| input[w as usize]);
+            let d = dist2_point_tri(ccenter[c], a, b, cc).sqrt();
+            assign[c] = f;
+            ebase[c] = d;
+            lgood[c] = d + csig[c] <= max_d;
+            next[c] = head[f as usize];
+            head[f as usize] = c as u32;
+            let t = &mut top[f as usize];
+            *t = t.max(d + if lgood[c] { csig[c] } else { crad[c] });
+        }
+        // Each input triangle starts certified by the Lipschitz bound (its
+        // corners are at distance 0) or, when a corner is not L-good, by
+        // convexity on itself.
+        let mut tassign = vec![NONE; m];
+        let mut thead = vec![NONE; m];
+        for (t, tri) in itris.iter().enumerate() {
+            if tri.iter().any(|&v| !lgood[cl[v as usize] as usize]) {
+                tassign[t] = t as u32;
+                thead[t] = t as u32;
+                top[t] = top[t].max(0.0);
+            }
+        }
+        Filing {
+            assign,
+            ebase,
+            lgood,
+            next,
+            fd: (0..m)
+                .map(|f| FaceData {
+                    acc: 0.0,
+                    top: top[f],
+                    fbound: 0.0,
+                    head: head[f],
+                    thead: thead[f],
+                    fstamp: 0,
+                    fslot: 0,
+                })
+                .collect(),
+            tassign,
+            tbase: vec![0.0; m],
+            tnext: vec![NONE; m],
+            tstamp: vec![0; m],
+        }
     }
 }
 
