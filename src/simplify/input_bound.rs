@@ -22,7 +22,145 @@
 
 use super::*;
 
+impl Clusters {
+    pub(super) fn new(inp: &Input, max_d: f64) -> Clusters {
+        let (input, itris, vt, rho) = (inp.input, inp.itris, &inp.vt, &inp.rho);
+        let n = input.len();
+        let mut rho_v = vec![0.0f64; n];
+        for (t, tri) in itris.iter().enumerate() {
+            for &v in tri {
+                rho_v[v as usize] = rho_v[v as usize].max(rho[t]);
+            }
+        }
+        // Clusters: sort the used vertices by grid cell, then id.
+        let cell = CLUSTER_CELL * max_d;
+        let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
+        // (The keys are computed once: `floor` inside the comparator was a
+        // tenth of the whole setup.)
+        let mut keyed: Vec<([i64; 3], u32)> = (0..n as u32)
+            .filter(|&v| !vt.of(v).is_empty())
+            .map(|v| (key(input[v as usize]), v))
+            .collect();
+        keyed.sort_unstable();
+        let mut cl = vec![NONE; n];
+        let mut cmem_off = vec![0u32];
+        for (i, &(k, v)) in keyed.iter().enumerate() {
+            if i > 0 && k != keyed[i - 1].0 {
+                cmem_off.push(i as u32);
+            }
+            cl[v as usize] = (cmem_off.len() - 1) as u32;
+        }
+        let order: Vec<u32> = keyed.into_iter().map(|(_, v)| v).collect();
+        cmem_off.push(order.len() as u32);
+        let nc = cmem_off.len() - 1;
+        let cmem = order;
+        let mut ccenter = vec![DVec3::ZERO; nc];
+        let mut crad = vec![0.0f64; nc];
+        let mut csig = vec![0.0f64; nc];
+        let mut crep = vec![NONE; nc];
+        let mut voff = vec![0.0f64; n];
+        for c in 0..nc {
+            let mem = &cmem[cmem_off[c] as usize..cmem_off[c + 1] as usize];
+            let centre = if mem.len() == 1 {
+                input[mem[0] as usize]
+            } else {
+                mem.iter().map(|&v| input[v as usize]).sum::<DVec3>() / mem.len() as f64
+            };
+            ccenter[c] = centre;
+            let mut best = f64::INFINITY;
+            for &v in mem {
+                let o = (input[v as usize] - centre).length();
+                voff[v as usize] = o;
+                crad[c] = crad[c].max(o);
+                csig[c] = csig[c].max(o + rho_v[v as usize]);
+                if o < best {
+                    best = o;
+                    crep[c] = v;
+                }
+            }
+        }
+        Clusters {
+            cl,
+            voff,
+            cmem_off,
+            cmem,
+            ccenter,
+            crad,
+            csig,
+            crep,
+        }
+    }
+}
+
 impl Filing {
+    pub(super) fn new(inp: &Input, clusters: &Clusters, max_d: f64) -> Filing {
+        let (input, itris, vt) = (inp.input, inp.itris, &inp.vt);
+        let Clusters {
+            cl,
+            ccenter,
+            crad,
+            csig,
+            crep,
+            ..
+        } = clusters;
+        let m = itris.len();
+        let nc = ccenter.len();
+        // Each cluster starts on the first face of its representative, at
+        // the exact distance of its centre.
+        let mut assign = vec![NONE; nc];
+        let mut ebase = vec![0.0f64; nc];
+        let mut lgood = vec![false; nc];
+        let mut next = vec![NONE; nc];
+        let mut head = vec![NONE; m];
+        let mut top = vec![f64::NEG_INFINITY; m];
+        for c in (0..nc).rev() {
+            let r = crep[c] as usize;
+            let f = vt.of(r as u32)[0];
+            let [a, b, cc] = itris[f as usize].map(|w| input[w as usize]);
+            let d = dist2_point_tri(ccenter[c], a, b, cc).sqrt();
+            assign[c] = f;
+            ebase[c] = d;
+            lgood[c] = d + csig[c] <= max_d;
+            next[c] = head[f as usize];
+            head[f as usize] = c as u32;
+            let t = &mut top[f as usize];
+            *t = t.max(d + if lgood[c] { csig[c] } else { crad[c] });
+        }
+        // Each input triangle starts certified by the Lipschitz bound (its
+        // corners are at distance 0) or, when a corner is not L-good, by
+        // convexity on itself.
+        let mut tassign = vec![NONE; m];
+        let mut thead = vec![NONE; m];
+        for (t, tri) in itris.iter().enumerate() {
+            if tri.iter().any(|&v| !lgood[cl[v as usize] as usize]) {
+                tassign[t] = t as u32;
+                thead[t] = t as u32;
+                top[t] = top[t].max(0.0);
+            }
+        }
+        Filing {
+            assign,
+            ebase,
+            lgood,
+            next,
+            fd: (0..m)
+                .map(|f| FaceData {
+                    acc: 0.0,
+                    top: top[f],
+                    fbound: 0.0,
+                    head: head[f],
+                    thead: thead[f],
+                    fstamp: 0,
+                    fslot: 0,
+                })
+                .collect(),
+            tassign,
+            tbase: vec![0.0; m],
+            tnext: vec![NONE; m],
+            tstamp: vec![0; m],
+        }
+    }
+
     /// Faces just outside the region: across the rim edge of each new face.
     pub(super) fn prepare_outer(&mut self, scratch: &mut Scratch, mesh: &CoarseMesh) {
         if scratch.outer_ready {
@@ -344,5 +482,61 @@ impl FacesAfter<'_> {
             }
         }
         val
+    }
+}
+
+impl Filing {
+    /// Files, once the evaluated collapse is committed, the reassigned
+    /// clusters and input triangles under their new faces, with the drift
+    /// of the changed faces and the new faces' simplified-to-input bounds.
+    pub(super) fn file_reassigned(&mut self, clusters: &Clusters, scratch: &Scratch) {
+        for k in 0..scratch.rfaces.len() + 2 {
+            let (f, refresh) = if k < 2 {
+                (scratch.dead[k], true)
+            } else {
+                (scratch.rfaces[k - 2], scratch.refresh[k - 2])
+            };
+            if refresh {
+                let f = f as usize;
+                self.fd[f].head = NONE;
+                self.fd[f].thead = NONE;
+                self.fd[f].acc = 0.0;
+                self.fd[f].top = f64::NEG_INFINITY;
+            } else {
+                self.fd[f as usize].acc = scratch.racc[k - 2];
+            }
+        }
+        for i in 0..scratch.aff.len() {
+            let p = scratch.aff[i] as usize;
+            let f = scratch.tface[i] as usize;
+            let e = scratch.tdist[i] - self.fd[f].acc;
+            self.assign[p] = f as u32;
+            self.ebase[p] = e;
+            self.lgood[p] = scratch.tgood[i];
+            let extra = if scratch.tgood[i] {
+                clusters.csig[p]
+            } else {
+                clusters.crad[p]
+            };
+            self.fd[f].top = self.fd[f].top.max(e + extra);
+            self.next[p] = self.fd[f].head;
+            self.fd[f].head = p as u32;
+        }
+        for s in 0..scratch.rfaces.len() {
+            self.fd[scratch.rfaces[s] as usize].fbound = scratch.rbound[s];
+        }
+        for i in 0..scratch.taff.len() {
+            let t = scratch.taff[i] as usize;
+            let f = scratch.ttface[i];
+            self.tassign[t] = f;
+            if f != NONE {
+                let f = f as usize;
+                let e = scratch.ttval[i] - self.fd[f].acc;
+                self.tbase[t] = e;
+                self.fd[f].top = self.fd[f].top.max(e);
+                self.tnext[t] = self.fd[f].thead;
+                self.fd[f].thead = t as u32;
+            }
+        }
     }
 }
