@@ -104,12 +104,7 @@ impl<'a> State<'a> {
             self.stats.pops += 1;
             // Drop the stale entries once they outnumber the live edges.
             if self.queue.heap.len() > 4 * self.mesh.pm.alive_vertices() + 1024 {
-                let v = std::mem::take(&mut self.queue.heap).0;
-                let v: Vec<Entry> = v
-                    .into_iter()
-                    .filter(|e| self.queue.valid(&self.mesh.pm, e))
-                    .collect();
-                self.queue.heap = Heap::from_vec(v);
+                self.queue.drop_stale(&self.mesh.pm);
             }
             if self.stats.pops % PROGRESS_EVERY == 0 {
                 let done = 1.0 - self.mesh.pm.alive_vertices() as f64 / n0;
@@ -530,6 +525,12 @@ impl Queue {
         if let Some(e) = self.entry(quad, pos, a, b, stage) {
             self.heap.push(e);
         }
+    }
+
+    pub(super) fn drop_stale(&mut self, pm: &ProgressiveMesh) {
+        let v = std::mem::take(&mut self.heap).0;
+        let v: Vec<Entry> = v.into_iter().filter(|e| self.valid(pm, e)).collect();
+        self.heap = Heap::from_vec(v);
     }
 
     /// Whether neither end of the entry's edge changed since it was queued.
