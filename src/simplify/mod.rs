@@ -6,7 +6,7 @@
 //! | the entry points and how the parts are chained | this file |
 //! | plane quadrics with their regularizer | [`quadric`] |
 //! | the queue of candidate collapses | [`queue`] |
-//! | what one run holds | [`state`] |
+//! | what one run holds, in groups (input, coarse mesh, queue, clusters, filing, scratch) | [`state`] |
 //! | the Garland-Heckbert loop: candidates, link condition, refusals, commit | [`collapse`] |
 //! | the input-to-simplified bound (clusters filed under coarse faces, lazy drift) | [`input_bound`] |
 //! | the simplified-to-input bound (each new face certified) | [`simplified_bound`] |

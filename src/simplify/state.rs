@@ -4,6 +4,8 @@
 
 use super::*;
 
+/// One run, in groups: the driver ([`super::collapse`]) holds them all and
+/// lends each function the ones it uses.
 pub(super) struct State<'a> {
     pub(super) inp: Input<'a>,
     pub(super) mesh: CoarseMesh,
