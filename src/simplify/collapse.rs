@@ -41,178 +41,38 @@ impl<'a> State<'a> {
         max_d: f64,
     ) -> State<'a> {
         let n = input.len();
-        let m = itris.len();
-        let mut quad = vec![Quadric::default(); n];
-        for t in itris {
-            let [a, b, c] = t.map(|v| input[v as usize]);
-            let cr = (b - a).cross(c - a);
-            let area = 0.5 * cr.length();
-            let nrm = cr.normalize_or_zero();
-            let q = Quadric::plane(nrm, a, area);
-            for &v in t {
-                quad[v as usize] = quad[v as usize].add(&q);
-                // The isotropic regularizer: REGULARIZE * (area / 3) * |x - v|^2.
-                let w = REGULARIZE * area / 3.0;
-                let p = input[v as usize];
-                quad[v as usize] = quad[v as usize].add(&Quadric {
-                    a: [w, 0.0, 0.0, w, 0.0, w],
-                    b: [-w * p.x, -w * p.y, -w * p.z],
-                    c: w * p.length_squared(),
-                });
-            }
-        }
-        let vt = VertexFaces::new(n, itris);
-        // Neighbours: the corner following each vertex in each of its faces
-        // (each neighbour once, as the mesh is a closed oriented manifold).
-        let vv: Vec<u32> = vt.links(itris).into_iter().map(|l| l[0]).collect();
-        // Each input triangle starts certified by the Lipschitz bound (its
-        // corners are at distance 0) or, when a corner is not L-good, by
-        // convexity on itself.
-        let rho: Vec<f64> = itris
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| input[v as usize]);
-                covering_radius(a, b, c)
-            })
-            .collect();
-        let mut rho_v = vec![0.0f64; n];
-        for (t, tri) in itris.iter().enumerate() {
-            for &v in tri {
-                rho_v[v as usize] = rho_v[v as usize].max(rho[t]);
-            }
-        }
-        // Clusters: sort the used vertices by grid cell, then id.
-        let cell = CLUSTER_CELL * max_d;
-        let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
-        // (The keys are computed once: `floor` inside the comparator was a
-        // tenth of the whole setup.)
-        let mut keyed: Vec<([i64; 3], u32)> = (0..n as u32)
-            .filter(|&v| !vt.of(v).is_empty())
-            .map(|v| (key(input[v as usize]), v))
-            .collect();
-        keyed.sort_unstable();
-        let mut cl = vec![NONE; n];
-        let mut cmem_off = vec![0u32];
-        for (i, &(k, v)) in keyed.iter().enumerate() {
-            if i > 0 && k != keyed[i - 1].0 {
-                cmem_off.push(i as u32);
-            }
-            cl[v as usize] = (cmem_off.len() - 1) as u32;
-        }
-        let order: Vec<u32> = keyed.into_iter().map(|(_, v)| v).collect();
-        cmem_off.push(order.len() as u32);
-        let nc = cmem_off.len() - 1;
-        let cmem = order;
-        let mut ccenter = vec![DVec3::ZERO; nc];
-        let mut crad = vec![0.0f64; nc];
-        let mut csig = vec![0.0f64; nc];
-        let mut crep = vec![NONE; nc];
-        let mut voff = vec![0.0f64; n];
-        for c in 0..nc {
-            let mem = &cmem[cmem_off[c] as usize..cmem_off[c + 1] as usize];
-            let centre = if mem.len() == 1 {
-                input[mem[0] as usize]
-            } else {
-                mem.iter().map(|&v| input[v as usize]).sum::<DVec3>() / mem.len() as f64
-            };
-            ccenter[c] = centre;
-            let mut best = f64::INFINITY;
-            for &v in mem {
-                let o = (input[v as usize] - centre).length();
-                voff[v as usize] = o;
-                crad[c] = crad[c].max(o);
-                csig[c] = csig[c].max(o + rho_v[v as usize]);
-                if o < best {
-                    best = o;
-                    crep[c] = v;
-                }
-            }
-        }
-        // Each cluster starts on the first face of its representative, at
-        // the exact distance of its centre.
-        let mut assign = vec![NONE; nc];
-        let mut ebase = vec![0.0f64; nc];
-        let mut lgood = vec![false; nc];
-        let mut next = vec![NONE; nc];
-        let mut head = vec![NONE; m];
-        let mut top = vec![f64::NEG_INFINITY; m];
-        for c in (0..nc).rev() {
-            let r = crep[c] as usize;
-            let f = vt.of(r as u32)[0];
-            let [a, b, cc] = itris[f as usize].map(|w| input[w as usize]);
-            let d = dist2_point_tri(ccenter[c], a, b, cc).sqrt();
-            assign[c] = f;
-            ebase[c] = d;
-            lgood[c] = d + csig[c] <= max_d;
-            next[c] = head[f as usize];
-            head[f as usize] = c as u32;
-            let t = &mut top[f as usize];
-            *t = t.max(d + if lgood[c] { csig[c] } else { crad[c] });
-        }
-        let mut tassign = vec![NONE; m];
-        let mut thead = vec![NONE; m];
-        for (t, tri) in itris.iter().enumerate() {
-            if tri.iter().any(|&v| !lgood[cl[v as usize] as usize]) {
-                tassign[t] = t as u32;
-                thead[t] = t as u32;
-                top[t] = top[t].max(0.0);
-            }
-        }
+        let quad = vertex_quadrics(input, itris);
+        let inp = Input::new(input, itris);
+        let clusters = Clusters::new(&inp, max_d);
+        let filing = Filing::new(&inp, &clusters, max_d);
+        let nc = clusters.ccenter.len();
         let changed = (0..n as u32)
             .map(|v| if pm.is_vertex_alive(v) { 0 } else { u32::MAX })
             .collect();
         let mut st = State {
-            inp: Input {
-                input,
-                itris,
-                vt,
-                vv,
-                rho,
+            inp,
+            mesh: CoarseMesh {
+                pm,
+                pos: input.to_vec(),
             },
-            pm,
-            pos: input.to_vec(),
             quad,
-            changed,
-            clock: 0,
-            nstamp: vec![0; n],
-            nclock: 0,
-            heap: Heap::default(),
-            parked: vec![Vec::new(); n],
-            has_parked: vec![false; n],
+            queue: Queue {
+                heap: Heap::default(),
+                changed,
+                clock: 0,
+            },
+            link: LinkMarks {
+                nstamp: vec![0; n],
+                nclock: 0,
+            },
+            parked: Parked {
+                lists: vec![Vec::new(); n],
+                has_parked: vec![false; n],
+            },
             max_d,
-            max_d2: max_d * max_d,
             stats: SimplifyStats::default(),
-            clusters: Clusters {
-                cl,
-                voff,
-                cmem_off,
-                cmem,
-                ccenter,
-                crad,
-                csig,
-                crep,
-            },
-            filing: Filing {
-                assign,
-                ebase,
-                lgood,
-                next,
-                fd: (0..m)
-                    .map(|f| FaceData {
-                        acc: 0.0,
-                        top: top[f],
-                        fbound: 0.0,
-                        head: head[f],
-                        thead: thead[f],
-                        fstamp: 0,
-                        fslot: 0,
-                    })
-                    .collect(),
-                tassign,
-                tbase: vec![0.0; m],
-                tnext: vec![NONE; m],
-                tstamp: vec![0; m],
-            },
+            clusters,
+            filing,
             scratch: Scratch {
                 vstamp: vec![0; nc],
                 vslot: vec![0; nc],
@@ -223,132 +83,56 @@ impl<'a> State<'a> {
         // Room for the queue at its largest (the stale entries are dropped
         // past `4 * alive + 1024`, a few pushes later), so that it never
         // reallocates: doubling it was a tenth of the peak memory.
-        let mut entries = Vec::with_capacity(4 * st.pm.alive_vertices() + HEAP_SLACK);
+        let mut entries = Vec::with_capacity(4 * st.mesh.pm.alive_vertices() + HEAP_SLACK);
         for t in itris {
             for i in 0..3 {
                 let (a, b) = (t[i], t[(i + 1) % 3]);
                 if a < b {
-                    if let Some(e) = st.entry(a, b, 0) {
+                    if let Some(e) = st.queue.entry(&st.quad, &st.mesh.pos, a, b, 0) {
                         entries.push(e);
                     }
                 }
             }
         }
-        st.heap = Heap::from_vec(entries);
+        st.queue.heap = Heap::from_vec(entries);
         st
     }
 
-    /// The first placement alone when it is the quadric optimum (the
-    /// common case, without evaluating the fallbacks).
-    pub(super) fn optimal_placement(&self, a: u32, b: u32) -> Option<(DVec3, f64)> {
-        let q = self.quad[a as usize].add(&self.quad[b as usize]);
-        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
-        let x = q.optimum()?;
-        ((x - 0.5 * (pa + pb)).length_squared() <= (pa - pb).length_squared())
-            .then(|| (x, q.eval(x)))
-    }
-
-    pub(super) fn placements(&self, a: u32, b: u32) -> Placements {
-        let q = self.quad[a as usize].add(&self.quad[b as usize]);
-        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
-        let mid = 0.5 * (pa + pb);
-        let mut p = Placements {
-            pos: [DVec3::ZERO; 4],
-            cost: [0.0; 4],
-            optimal: false,
-            len: 0,
-        };
-        if let Some(x) = q.optimum() {
-            if (x - mid).length_squared() <= (pa - pb).length_squared() {
-                p.pos[0] = x;
-                p.cost[0] = q.eval(x);
-                p.optimal = true;
-                p.len = 1;
-            }
-        }
-        let mut three = [
-            (q.eval(pa), 0u8, pa),
-            (q.eval(pb), 1, pb),
-            (q.eval(mid), 2, mid),
-        ];
-        three.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        for (c, _, x) in three {
-            // Keep the order monotone even if rounding put the optimum above an endpoint.
-            let c = if p.len > 0 {
-                c.max(p.cost[p.len - 1])
-            } else {
-                c
-            };
-            p.pos[p.len] = x;
-            p.cost[p.len] = c;
-            p.len += 1;
-        }
-        p
-    }
-
-    pub(super) fn entry(&self, a: u32, b: u32, stage: usize) -> Option<Entry> {
-        let (a, b) = (a.min(b), a.max(b));
-        if stage == 0 {
-            if let Some((_, c)) = self.optimal_placement(a, b) {
-                return Some(Entry {
-                    cost: (c as f32).max(0.0),
-                    a,
-                    b,
-                    stamp_stage: self.clock << 2,
-                });
-            }
-        }
-        let p = self.placements(a, b);
-        (stage < p.len).then(|| Entry {
-            cost: (p.cost[stage] as f32).max(0.0),
-            a,
-            b,
-            stamp_stage: (self.clock << 2) | stage as u32,
-        })
-    }
-
-    pub(super) fn push(&mut self, a: u32, b: u32, stage: usize) {
-        if let Some(e) = self.entry(a, b, stage) {
-            self.heap.push(e);
-        }
-    }
-
     pub(super) fn run(&mut self, progress: &mut Progress) -> Result<()> {
-        let n0 = self.pm.alive_vertices() as f64;
-        while let Some(e) = self.heap.pop() {
+        let n0 = self.mesh.pm.alive_vertices() as f64;
+        while let Some(e) = self.queue.heap.pop() {
             self.stats.pops += 1;
             // Drop the stale entries once they outnumber the live edges.
-            if self.heap.len() > 4 * self.pm.alive_vertices() + 1024 {
-                let v = std::mem::take(&mut self.heap).0;
-                let v: Vec<Entry> = v.into_iter().filter(|e| self.valid(e)).collect();
-                self.heap = Heap::from_vec(v);
+            if self.queue.heap.len() > 4 * self.mesh.pm.alive_vertices() + 1024 {
+                self.queue.drop_stale(&self.mesh.pm);
             }
             if self.stats.pops % PROGRESS_EVERY == 0 {
-                let done = 1.0 - self.pm.alive_vertices() as f64 / n0;
+                let done = 1.0 - self.mesh.pm.alive_vertices() as f64 / n0;
                 progress.report(Stage::Simplify, done)?;
             }
             // Two stages: the next entry's face lists were asked for at the
             // previous pop; now their faces' corners; and the lists of the
             // entry after it (the best child of the root).
-            if let Some(next) = self.heap.0.first() {
-                self.prefetch_vertex(next.a);
-                self.prefetch_vertex(next.b);
-                self.prefetch_ring(next.a);
-                self.prefetch_ring(next.b);
-                let kids = &self.heap.0[1.min(self.heap.0.len())..5.min(self.heap.0.len())];
+            if let Some(next) = self.queue.heap.0.first() {
+                prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, next.a);
+                prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, next.b);
+                prefetch_ring(&self.mesh, next.a);
+                prefetch_ring(&self.mesh, next.b);
+                let kids = &self.queue.heap.0
+                    [1.min(self.queue.heap.0.len())..5.min(self.queue.heap.0.len())];
                 if let Some(second) = kids.iter().max() {
-                    self.prefetch_vertex(second.a);
-                    self.prefetch_vertex(second.b);
+                    prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, second.a);
+                    prefetch_vertex(&self.mesh, &self.queue.changed, &self.quad, second.b);
                 }
             }
             let (a, b) = (e.a, e.b);
             let stage = e.stage();
-            if !self.valid(&e) {
+            if !self.queue.valid(&self.mesh.pm, &e) {
                 self.stats.stale += 1;
                 continue;
             }
             let fast = if stage == 0 {
-                self.optimal_placement(a, b)
+                optimal_placement(&self.quad, &self.mesh.pos, a, b)
             } else {
                 None
             };
@@ -360,10 +144,10 @@ impl<'a> State<'a> {
                     optimal: true,
                     len: 4,
                 },
-                None => self.placements(a, b),
+                None => placements(&self.quad, &self.mesh.pos, a, b),
             };
             let target = pl.pos[stage];
-            let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+            let (pa, pb) = (self.mesh.pos[a as usize], self.mesh.pos[b as usize]);
             let da = (pa - target).length_squared();
             let db = (pb - target).length_squared();
             let (kept, removed) = if da < db || (da == db && a < b) {
@@ -371,12 +155,12 @@ impl<'a> State<'a> {
             } else {
                 (b, a)
             };
-            let link_ok = self.link_condition(removed, kept);
-            debug_assert_eq!(link_ok, self.pm.can_collapse(removed, kept));
+            let link_ok = self.link.link_condition(&self.mesh.pm, removed, kept);
+            debug_assert_eq!(link_ok, self.mesh.pm.can_collapse(removed, kept));
             if !link_ok {
                 // The link condition only changes with the neighbourhood: park.
                 self.stats.rejected_link += 1;
-                self.park(a, b);
+                self.parked.park(a, b);
                 continue;
             }
             match self.evaluate(removed, kept, target) {
@@ -397,9 +181,9 @@ impl<'a> State<'a> {
                         Verdict::Ok => {}
                     }
                     if stage + 1 < pl.len {
-                        self.push(a, b, stage + 1);
+                        self.queue.push(&self.quad, &self.mesh.pos, a, b, stage + 1);
                     } else {
-                        self.park(a, b);
+                        self.parked.park(a, b);
                     }
                 }
             }
@@ -408,80 +192,435 @@ impl<'a> State<'a> {
         Ok(())
     }
 
-    /// Asks the cache for what the next collapse (usually the next entry
-    /// of the queue) reads first about vertex `v`: on large meshes the loop
-    /// waits mostly on the first touch of a neighbourhood. Only a hint: no
-    /// effect on the results.
-    #[inline]
-    pub(super) fn prefetch_vertex(&self, v: u32) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            let v = v as usize;
-            let faces = self.pm.faces_of(v as u32);
-            // SAFETY: prefetching is a hint; the addresses are of live
-            // allocations (in bounds), and nothing is dereferenced.
-            unsafe {
-                _mm_prefetch(self.changed.as_ptr().add(v) as *const i8, _MM_HINT_T0);
-                _mm_prefetch(self.pos.as_ptr().add(v) as *const i8, _MM_HINT_T0);
-                let q = self.quad.as_ptr().add(v) as *const i8;
-                _mm_prefetch(q, _MM_HINT_T0);
-                _mm_prefetch(q.add(64), _MM_HINT_T0);
-                _mm_prefetch(faces.as_ptr() as *const i8, _MM_HINT_T0);
-            }
+    pub(super) fn evaluate(&mut self, removed: u32, kept: u32, target: DVec3) -> Verdict {
+        self.scratch.next_stamp(&mut self.filing);
+        if let Err(v) = gather_new_faces(
+            &self.mesh,
+            &mut self.filing.fd,
+            &mut self.scratch,
+            removed,
+            kept,
+            target,
+            self.max_d,
+        ) {
+            return v;
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = v;
+        if !self.filing.reassign(
+            &self.clusters,
+            &mut self.scratch,
+            &self.mesh,
+            self.max_d,
+            &mut self.stats,
+        ) || !self.filing.reassign_triangles(
+            &self.inp,
+            &self.clusters,
+            &mut self.scratch,
+            &self.mesh,
+            self.max_d,
+        ) {
+            return Verdict::InputTooFar;
+        }
+        if !simplified_bound::check_samples(
+            &self.inp,
+            &self.clusters,
+            &self.filing,
+            &mut self.scratch,
+            self.max_d,
+            kept,
+            removed,
+        ) {
+            return Verdict::SimplifiedTooFar;
+        }
+        Verdict::Ok
     }
 
-    /// As [`prefetch_vertex`](Self::prefetch_vertex), for the positions
-    /// of the corners of the faces around `v` (reads its face list).
-    #[inline]
-    pub(super) fn prefetch_ring(&self, v: u32) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            for &f in self.pm.faces_of(v) {
-                for w in self.pm.tri(f) {
-                    // SAFETY: as in `prefetch_vertex`.
-                    unsafe {
-                        _mm_prefetch(self.pos.as_ptr().add(w as usize) as *const i8, _MM_HINT_T0);
-                    }
+    pub(super) fn commit(&mut self, removed: u32, kept: u32, target: DVec3) {
+        self.mesh.pm.collapse(removed, kept);
+        self.stats.collapses += 1;
+        self.mesh.pos[kept as usize] = target;
+        self.quad[kept as usize] = self.quad[kept as usize].add(&self.quad[removed as usize]);
+        self.queue.clock += 1;
+        self.queue.changed[kept as usize] = self.queue.clock;
+        self.queue.changed[removed as usize] = u32::MAX;
+        self.filing.file_reassigned(&self.clusters, &self.scratch);
+        // Neighbours of the kept vertex, sorted (deterministic push order).
+        self.scratch.nbr.clear();
+        for &f in self.mesh.pm.faces_of(kept) {
+            for w in self.mesh.pm.tri(f) {
+                if w != kept {
+                    self.scratch.nbr.push(w);
                 }
             }
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = v;
+        self.scratch.nbr.sort_unstable();
+        self.scratch.nbr.dedup();
+        let nbr = std::mem::take(&mut self.scratch.nbr);
+        for &w in &nbr {
+            prefetch_quadric(&self.quad, w);
+        }
+        for &w in &nbr {
+            self.queue.push(&self.quad, &self.mesh.pos, kept, w, 0);
+        }
+        // Parked edges of the changed neighbourhood get another chance.
+        // (The kept vertex's own edges were all just queued.)
+        self.unpark(removed, false, NONE);
+        self.unpark(kept, false, NONE);
+        for &w in &nbr {
+            self.unpark(w, true, kept);
+        }
+        self.scratch.nbr = nbr;
     }
 
-    /// As [`prefetch_vertex`](Self::prefetch_vertex), for the quadric of
-    /// `v` alone (the pushes of a commit read those of every neighbour).
-    #[inline]
-    pub(super) fn prefetch_quadric(&self, v: u32) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            // SAFETY: as in `prefetch_vertex`.
-            unsafe {
-                let q = self.quad.as_ptr().add(v as usize) as *const i8;
-                _mm_prefetch(q, _MM_HINT_T0);
-                _mm_prefetch(q.add(64), _MM_HINT_T0);
+    /// Empties the parked list of `x` (and the partners' entries). With
+    /// `requeue`, queues those edges again, except the one to `skip`.
+    pub(super) fn unpark(&mut self, x: u32, requeue: bool, skip: u32) {
+        let State {
+            parked,
+            mesh,
+            stats,
+            queue,
+            quad,
+            ..
+        } = self;
+        parked.unpark(x, |y| {
+            if requeue && y != skip && mesh.pm.is_vertex_alive(y) {
+                stats.retries += 1;
+                queue.push(quad, &mesh.pos, x, y, 0);
+            }
+        });
+    }
+
+    // ------------------------------------------------------------ final measures
+
+    /// Frees what only the collapse loop needs (the queue, the quadrics, the
+    /// parked lists, the input adjacency of the walks), before the final
+    /// measurement allocates its BVH: it lowers the peak memory.
+    pub(super) fn release_loop_buffers(&mut self) {
+        self.queue.heap = Heap::default();
+        self.quad = Vec::new();
+        self.parked.lists = Vec::new();
+        self.parked.has_parked = Vec::new();
+        self.queue.changed = Vec::new();
+        self.link.nstamp = Vec::new();
+        self.inp.vv = Vec::new();
+        self.inp.vt = VertexFaces::default();
+        self.scratch.bucket = Vec::new();
+        self.scratch.stack = Vec::new();
+    }
+}
+
+/// The plane quadrics of the input faces around each vertex (weighted by
+/// area), with the regularizer.
+fn vertex_quadrics(input: &[DVec3], itris: &[[u32; 3]]) -> Vec<Quadric> {
+    let n = input.len();
+    let mut quad = vec![Quadric::default(); n];
+    for t in itris {
+        let [a, b, c] = t.map(|v| input[v as usize]);
+        let cr = (b - a).cross(c - a);
+        let area = 0.5 * cr.length();
+        let nrm = cr.normalize_or_zero();
+        let q = Quadric::plane(nrm, a, area);
+        for &v in t {
+            quad[v as usize] = quad[v as usize].add(&q);
+            // The isotropic regularizer: REGULARIZE * (area / 3) * |x - v|^2.
+            let w = REGULARIZE * area / 3.0;
+            let p = input[v as usize];
+            quad[v as usize] = quad[v as usize].add(&Quadric {
+                a: [w, 0.0, 0.0, w, 0.0, w],
+                b: [-w * p.x, -w * p.y, -w * p.z],
+                c: w * p.length_squared(),
+            });
+        }
+    }
+    quad
+}
+
+impl<'a> Input<'a> {
+    pub(super) fn new(input: &'a [DVec3], itris: &'a [[u32; 3]]) -> Input<'a> {
+        let n = input.len();
+        let vt = VertexFaces::new(n, itris);
+        // Neighbours: the corner following each vertex in each of its faces
+        // (each neighbour once, as the mesh is a closed oriented manifold).
+        let vv: Vec<u32> = vt.links(itris).into_iter().map(|l| l[0]).collect();
+        let rho: Vec<f64> = itris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| input[v as usize]);
+                covering_radius(a, b, c)
+            })
+            .collect();
+        Input {
+            input,
+            itris,
+            vt,
+            vv,
+            rho,
+        }
+    }
+}
+
+/// Fills the scratch with the faces around `kept` as they would be after
+/// collapsing `removed` into it at `target` (marked in their face data, as
+/// are the two faces that vanish) and with the drift of each; refuses the
+/// collapse (`Err`) when one of them would fold or be a sliver.
+pub(super) fn gather_new_faces(
+    mesh: &CoarseMesh,
+    fd: &mut [FaceData],
+    scratch: &mut Scratch,
+    removed: u32,
+    kept: u32,
+    target: DVec3,
+    max_d: f64,
+) -> std::result::Result<(), Verdict> {
+    let stamp = scratch.stamp;
+    let dead = mesh
+        .pm
+        .edge_faces(kept, removed)
+        .expect("can_collapse checked the edge");
+    scratch.dead = dead;
+    scratch.rfaces.clear();
+    scratch.rtri.clear();
+    scratch.rgeom.clear();
+    scratch.racc.clear();
+    scratch.refresh.clear();
+    scratch.outer.clear();
+    scratch.ogeom.clear();
+    scratch.outer_ready = false;
+    for &d in &dead {
+        fd[d as usize].fstamp = stamp;
+        fd[d as usize].fslot = DEAD_SLOT;
+    }
+    let cos_max = MAX_NORMAL_TURN_DEG.to_radians().cos();
+    let mut old_quality = f64::INFINITY;
+    let mut new_quality = f64::INFINITY;
+    for v in [kept, removed] {
+        for i in 0..mesh.pm.faces_of(v).len() {
+            let f = mesh.pm.faces_of(v)[i];
+            if f == dead[0] || f == dead[1] {
+                continue;
+            }
+            let old = mesh.pm.tri(f).map(|w| mesh.pos[w as usize]);
+            let t = mesh.rotated(f, removed, kept);
+            let new = [target, mesh.pos[t[1] as usize], mesh.pos[t[2] as usize]];
+            let n_old = (old[1] - old[0]).cross(old[2] - old[0]);
+            let n_new = (new[1] - new[0]).cross(new[2] - new[0]);
+            let (lo, ln) = (n_old.length(), n_new.length());
+            if !(n_old.dot(n_new) > cos_max * lo * ln) {
+                return Err(Verdict::Fold);
+            }
+            old_quality = old_quality.min(quality(old, lo));
+            new_quality = new_quality.min(quality(new, ln));
+            fd[f as usize].fstamp = stamp;
+            fd[f as usize].fslot = scratch.rfaces.len() as u32;
+            scratch.rfaces.push(f);
+            scratch.rtri.push(t);
+            scratch.rgeom.push(Geom::new(new[0], new[1], new[2]));
+            // One corner moves, from `old_corner` to `target`: every
+            // point of the face moves by at most that much, and so does
+            // the distance of every input element filed under it.
+            let old_corner = mesh.pos[v as usize];
+            let racc = fd[f as usize].acc + (target - old_corner).length();
+            let top = fd[f as usize].top;
+            let refresh = top + racc > max_d;
+            scratch.racc.push(if refresh { 0.0 } else { racc });
+            scratch.refresh.push(refresh);
+        }
+    }
+    if new_quality < MIN_QUALITY && new_quality < old_quality {
+        return Err(Verdict::Quality);
+    }
+    if new_quality < 1e-3
+        && scratch
+            .rgeom
+            .iter()
+            .any(|g| predicates::collinear(g.a, g.b, g.c))
+    {
+        return Err(Verdict::Quality);
+    }
+    Ok(())
+}
+
+/// The first placement alone when it is the quadric optimum (the
+/// common case, without evaluating the fallbacks).
+pub(super) fn optimal_placement(
+    quad: &[Quadric],
+    pos: &[DVec3],
+    a: u32,
+    b: u32,
+) -> Option<(DVec3, f64)> {
+    let q = quad[a as usize].add(&quad[b as usize]);
+    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+    let x = q.optimum()?;
+    ((x - 0.5 * (pa + pb)).length_squared() <= (pa - pb).length_squared()).then(|| (x, q.eval(x)))
+}
+
+pub(super) fn placements(quad: &[Quadric], pos: &[DVec3], a: u32, b: u32) -> Placements {
+    let q = quad[a as usize].add(&quad[b as usize]);
+    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+    let mid = 0.5 * (pa + pb);
+    let mut p = Placements {
+        pos: [DVec3::ZERO; 4],
+        cost: [0.0; 4],
+        optimal: false,
+        len: 0,
+    };
+    if let Some(x) = q.optimum() {
+        if (x - mid).length_squared() <= (pa - pb).length_squared() {
+            p.pos[0] = x;
+            p.cost[0] = q.eval(x);
+            p.optimal = true;
+            p.len = 1;
+        }
+    }
+    let mut three = [
+        (q.eval(pa), 0u8, pa),
+        (q.eval(pb), 1, pb),
+        (q.eval(mid), 2, mid),
+    ];
+    three.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    for (c, _, x) in three {
+        // Keep the order monotone even if rounding put the optimum above an endpoint.
+        let c = if p.len > 0 {
+            c.max(p.cost[p.len - 1])
+        } else {
+            c
+        };
+        p.pos[p.len] = x;
+        p.cost[p.len] = c;
+        p.len += 1;
+    }
+    p
+}
+
+impl Queue {
+    pub(super) fn entry(
+        &self,
+        quad: &[Quadric],
+        pos: &[DVec3],
+        a: u32,
+        b: u32,
+        stage: usize,
+    ) -> Option<Entry> {
+        let (a, b) = (a.min(b), a.max(b));
+        if stage == 0 {
+            if let Some((_, c)) = optimal_placement(quad, pos, a, b) {
+                return Some(Entry {
+                    cost: (c as f32).max(0.0),
+                    a,
+                    b,
+                    stamp_stage: self.clock << 2,
+                });
             }
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = v;
+        let p = placements(quad, pos, a, b);
+        (stage < p.len).then(|| Entry {
+            cost: (p.cost[stage] as f32).max(0.0),
+            a,
+            b,
+            stamp_stage: (self.clock << 2) | stage as u32,
+        })
     }
 
+    pub(super) fn push(&mut self, quad: &[Quadric], pos: &[DVec3], a: u32, b: u32, stage: usize) {
+        if let Some(e) = self.entry(quad, pos, a, b, stage) {
+            self.heap.push(e);
+        }
+    }
+
+    pub(super) fn drop_stale(&mut self, pm: &ProgressiveMesh) {
+        let v = std::mem::take(&mut self.heap).0;
+        let v: Vec<Entry> = v.into_iter().filter(|e| self.valid(pm, e)).collect();
+        self.heap = Heap::from_vec(v);
+    }
+
+    /// Whether neither end of the entry's edge changed since it was queued.
+    #[inline]
+    /// (A dead vertex has `changed = u32::MAX`, so one array answers both.)
+    pub(super) fn valid(&self, pm: &ProgressiveMesh, e: &Entry) -> bool {
+        debug_assert!(
+            pm.is_vertex_alive(e.a) && pm.is_vertex_alive(e.b)
+                || self.changed[e.a as usize] == u32::MAX
+                || self.changed[e.b as usize] == u32::MAX
+        );
+        self.changed[e.a as usize] <= e.stamp() && self.changed[e.b as usize] <= e.stamp()
+    }
+}
+
+/// Asks the cache for what the next collapse (usually the next entry
+/// of the queue) reads first about vertex `v`: on large meshes the loop
+/// waits mostly on the first touch of a neighbourhood. Only a hint: no
+/// effect on the results.
+#[inline]
+pub(super) fn prefetch_vertex(mesh: &CoarseMesh, changed: &[u32], quad: &[Quadric], v: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let v = v as usize;
+        let faces = mesh.pm.faces_of(v as u32);
+        // SAFETY: prefetching is a hint; the addresses are of live
+        // allocations (in bounds), and nothing is dereferenced.
+        unsafe {
+            _mm_prefetch(changed.as_ptr().add(v) as *const i8, _MM_HINT_T0);
+            _mm_prefetch(mesh.pos.as_ptr().add(v) as *const i8, _MM_HINT_T0);
+            let q = quad.as_ptr().add(v) as *const i8;
+            _mm_prefetch(q, _MM_HINT_T0);
+            _mm_prefetch(q.add(64), _MM_HINT_T0);
+            _mm_prefetch(faces.as_ptr() as *const i8, _MM_HINT_T0);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = v;
+}
+
+/// As [`prefetch_vertex`], for the positions
+/// of the corners of the faces around `v` (reads its face list).
+#[inline]
+pub(super) fn prefetch_ring(mesh: &CoarseMesh, v: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        for &f in mesh.pm.faces_of(v) {
+            for w in mesh.pm.tri(f) {
+                // SAFETY: as in `prefetch_vertex`.
+                unsafe {
+                    _mm_prefetch(mesh.pos.as_ptr().add(w as usize) as *const i8, _MM_HINT_T0);
+                }
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = v;
+}
+
+/// As [`prefetch_vertex`], for the quadric of
+/// `v` alone (the pushes of a commit read those of every neighbour).
+#[inline]
+pub(super) fn prefetch_quadric(quad: &[Quadric], v: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: as in `prefetch_vertex`.
+        unsafe {
+            let q = quad.as_ptr().add(v as usize) as *const i8;
+            _mm_prefetch(q, _MM_HINT_T0);
+            _mm_prefetch(q.add(64), _MM_HINT_T0);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = v;
+}
+
+impl LinkMarks {
     /// [`ProgressiveMesh::can_collapse`] in linear time (the same answer,
     /// checked in debug builds): more than 4 vertices, the edge exists with
     /// two distinct opposite corners, and the ends have no other common
     /// neighbour. Marks the neighbours of `kept` with the evaluation stamp
     /// array of the faces' scratch (`nstamp`).
-    pub(super) fn link_condition(&mut self, removed: u32, kept: u32) -> bool {
-        if self.pm.alive_vertices() <= 4 {
+    pub(super) fn link_condition(&mut self, pm: &ProgressiveMesh, removed: u32, kept: u32) -> bool {
+        if pm.alive_vertices() <= 4 {
             return false;
         }
-        let Some([f_ab, f_ba]) = self.pm.edge_faces(kept, removed) else {
+        let Some([f_ab, f_ba]) = pm.edge_faces(kept, removed) else {
             return false;
         };
         let third = |t: [u32; 3]| {
@@ -489,7 +628,7 @@ impl<'a> State<'a> {
                 .find(|&w| w != kept && w != removed)
                 .unwrap_or(NONE)
         };
-        let (left, right) = (third(self.pm.tri(f_ab)), third(self.pm.tri(f_ba)));
+        let (left, right) = (third(pm.tri(f_ab)), third(pm.tri(f_ba)));
         if left == right {
             return false;
         }
@@ -499,13 +638,13 @@ impl<'a> State<'a> {
             self.nclock = 1;
         }
         let mark = self.nclock;
-        for &f in self.pm.faces_of(kept) {
-            for w in self.pm.tri(f) {
+        for &f in pm.faces_of(kept) {
+            for w in pm.tri(f) {
                 self.nstamp[w as usize] = mark;
             }
         }
-        for &f in self.pm.faces_of(removed) {
-            for w in self.pm.tri(f) {
+        for &f in pm.faces_of(removed) {
+            for w in pm.tri(f) {
                 if w != kept
                     && w != removed
                     && w != left
@@ -518,26 +657,53 @@ impl<'a> State<'a> {
         }
         true
     }
+}
 
-    /// Whether neither end of the entry's edge changed since it was queued.
-    #[inline]
-    /// (A dead vertex has `changed = u32::MAX`, so one array answers both.)
-    pub(super) fn valid(&self, e: &Entry) -> bool {
-        debug_assert!(
-            self.pm.is_vertex_alive(e.a) && self.pm.is_vertex_alive(e.b)
-                || self.changed[e.a as usize] == u32::MAX
-                || self.changed[e.b as usize] == u32::MAX
-        );
-        self.changed[e.a as usize] <= e.stamp() && self.changed[e.b as usize] <= e.stamp()
-    }
-
+impl Parked {
     pub(super) fn park(&mut self, a: u32, b: u32) {
-        self.parked[a as usize].push(b);
-        self.parked[b as usize].push(a);
+        self.lists[a as usize].push(b);
+        self.lists[b as usize].push(a);
         self.has_parked[a as usize] = true;
         self.has_parked[b as usize] = true;
     }
 
+    /// Empties the parked list of `x` (and the partners' entries), calling
+    /// `each` with every partner.
+    pub(super) fn unpark(&mut self, x: u32, mut each: impl FnMut(u32)) {
+        // Most vertices have nothing parked: a byte per vertex says so
+        // without touching the list headers (24 bytes each).
+        if !self.has_parked[x as usize] {
+            return;
+        }
+        self.has_parked[x as usize] = false;
+        let list = std::mem::take(&mut self.lists[x as usize]);
+        for &y in &list {
+            let l = &mut self.lists[y as usize];
+            if let Some(i) = l.iter().position(|&z| z == x) {
+                l.swap_remove(i);
+            }
+            self.has_parked[y as usize] = !l.is_empty();
+            each(y);
+        }
+    }
+}
+
+impl Scratch {
+    /// Starts a new evaluation: a stamp that no face, cluster or input
+    /// triangle carries yet (all of them cleared when the stamps wrap around).
+    pub(super) fn next_stamp(&mut self, filing: &mut Filing) -> u32 {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            filing.fd.iter_mut().for_each(|d| d.fstamp = 0);
+            self.vstamp.fill(0);
+            filing.tstamp.fill(0);
+            self.stamp = 1;
+        }
+        self.stamp
+    }
+}
+
+impl CoarseMesh {
     /// Corners of face `f` after collapsing `removed` into `kept`, rotated
     /// so that `kept` comes first.
     pub(super) fn rotated(&self, f: u32, removed: u32, kept: u32) -> [u32; 3] {
@@ -556,15 +722,17 @@ impl<'a> State<'a> {
         }
     }
 
-    pub(super) fn current_geom(&self, f: u32) -> Geom {
+    pub(super) fn geom(&self, f: u32) -> Geom {
         let [a, b, c] = self.pm.tri(f).map(|v| self.pos[v as usize]);
         Geom::new(a, b, c)
     }
+}
 
+impl FacesAfter<'_> {
     /// Geometry of face `f` as it would be after the evaluated collapse.
-    pub(super) fn geom_after(&self, f: u32) -> Geom {
-        if self.filing.fd[f as usize].fstamp == self.scratch.stamp {
-            let s = self.filing.fd[f as usize].fslot;
+    pub(super) fn geom(&self, f: u32) -> Geom {
+        if self.fd[f as usize].fstamp == self.scratch.stamp {
+            let s = self.fd[f as usize].fslot;
             if s & OUTER_BIT != 0 {
                 return self.scratch.ogeom[(s & !OUTER_BIT) as usize];
             }
@@ -572,214 +740,6 @@ impl<'a> State<'a> {
                 return self.scratch.rgeom[s as usize];
             }
         }
-        self.current_geom(f)
-    }
-
-    pub(super) fn evaluate(&mut self, removed: u32, kept: u32, target: DVec3) -> Verdict {
-        self.scratch.stamp = self.scratch.stamp.wrapping_add(1);
-        if self.scratch.stamp == 0 {
-            self.filing.fd.iter_mut().for_each(|d| d.fstamp = 0);
-            self.scratch.vstamp.fill(0);
-            self.filing.tstamp.fill(0);
-            self.scratch.stamp = 1;
-        }
-        let stamp = self.scratch.stamp;
-        let dead = self
-            .pm
-            .edge_faces(kept, removed)
-            .expect("can_collapse checked the edge");
-        self.scratch.dead = dead;
-        self.scratch.rfaces.clear();
-        self.scratch.rtri.clear();
-        self.scratch.rgeom.clear();
-        self.scratch.racc.clear();
-        self.scratch.refresh.clear();
-        self.scratch.outer.clear();
-        self.scratch.ogeom.clear();
-        self.scratch.outer_ready = false;
-        for &d in &dead {
-            self.filing.fd[d as usize].fstamp = stamp;
-            self.filing.fd[d as usize].fslot = DEAD_SLOT;
-        }
-        let cos_max = MAX_NORMAL_TURN_DEG.to_radians().cos();
-        let mut old_quality = f64::INFINITY;
-        let mut new_quality = f64::INFINITY;
-        for v in [kept, removed] {
-            for i in 0..self.pm.faces_of(v).len() {
-                let f = self.pm.faces_of(v)[i];
-                if f == dead[0] || f == dead[1] {
-                    continue;
-                }
-                let old = self.pm.tri(f).map(|w| self.pos[w as usize]);
-                let t = self.rotated(f, removed, kept);
-                let new = [target, self.pos[t[1] as usize], self.pos[t[2] as usize]];
-                let n_old = (old[1] - old[0]).cross(old[2] - old[0]);
-                let n_new = (new[1] - new[0]).cross(new[2] - new[0]);
-                let (lo, ln) = (n_old.length(), n_new.length());
-                if !(n_old.dot(n_new) > cos_max * lo * ln) {
-                    return Verdict::Fold;
-                }
-                old_quality = old_quality.min(quality(old, lo));
-                new_quality = new_quality.min(quality(new, ln));
-                self.filing.fd[f as usize].fstamp = stamp;
-                self.filing.fd[f as usize].fslot = self.scratch.rfaces.len() as u32;
-                self.scratch.rfaces.push(f);
-                self.scratch.rtri.push(t);
-                self.scratch.rgeom.push(Geom::new(new[0], new[1], new[2]));
-                // One corner moves, from `old_corner` to `target`: every
-                // point of the face moves by at most that much, and so does
-                // the distance of every input element filed under it.
-                let old_corner = self.pos[v as usize];
-                let racc = self.filing.fd[f as usize].acc + (target - old_corner).length();
-                let top = self.filing.fd[f as usize].top;
-                let refresh = top + racc > self.max_d;
-                self.scratch.racc.push(if refresh { 0.0 } else { racc });
-                self.scratch.refresh.push(refresh);
-            }
-        }
-        if new_quality < MIN_QUALITY && new_quality < old_quality {
-            return Verdict::Quality;
-        }
-        if new_quality < 1e-3
-            && self
-                .scratch
-                .rgeom
-                .iter()
-                .any(|g| predicates::collinear(g.a, g.b, g.c))
-        {
-            return Verdict::Quality;
-        }
-        if !self.reassign() || !self.reassign_triangles() {
-            return Verdict::InputTooFar;
-        }
-        if !self.check_samples(kept, removed) {
-            return Verdict::SimplifiedTooFar;
-        }
-        Verdict::Ok
-    }
-
-    pub(super) fn commit(&mut self, removed: u32, kept: u32, target: DVec3) {
-        self.pm.collapse(removed, kept);
-        self.stats.collapses += 1;
-        self.pos[kept as usize] = target;
-        self.quad[kept as usize] = self.quad[kept as usize].add(&self.quad[removed as usize]);
-        self.clock += 1;
-        self.changed[kept as usize] = self.clock;
-        self.changed[removed as usize] = u32::MAX;
-        for k in 0..self.scratch.rfaces.len() + 2 {
-            let (f, refresh) = if k < 2 {
-                (self.scratch.dead[k], true)
-            } else {
-                (self.scratch.rfaces[k - 2], self.scratch.refresh[k - 2])
-            };
-            if refresh {
-                let f = f as usize;
-                self.filing.fd[f].head = NONE;
-                self.filing.fd[f].thead = NONE;
-                self.filing.fd[f].acc = 0.0;
-                self.filing.fd[f].top = f64::NEG_INFINITY;
-            } else {
-                self.filing.fd[f as usize].acc = self.scratch.racc[k - 2];
-            }
-        }
-        for i in 0..self.scratch.aff.len() {
-            let p = self.scratch.aff[i] as usize;
-            let f = self.scratch.tface[i] as usize;
-            let e = self.scratch.tdist[i] - self.filing.fd[f].acc;
-            self.filing.assign[p] = f as u32;
-            self.filing.ebase[p] = e;
-            self.filing.lgood[p] = self.scratch.tgood[i];
-            let extra = if self.scratch.tgood[i] {
-                self.clusters.csig[p]
-            } else {
-                self.clusters.crad[p]
-            };
-            self.filing.fd[f].top = self.filing.fd[f].top.max(e + extra);
-            self.filing.next[p] = self.filing.fd[f].head;
-            self.filing.fd[f].head = p as u32;
-        }
-        for s in 0..self.scratch.rfaces.len() {
-            self.filing.fd[self.scratch.rfaces[s] as usize].fbound = self.scratch.rbound[s];
-        }
-        for i in 0..self.scratch.taff.len() {
-            let t = self.scratch.taff[i] as usize;
-            let f = self.scratch.ttface[i];
-            self.filing.tassign[t] = f;
-            if f != NONE {
-                let f = f as usize;
-                let e = self.scratch.ttval[i] - self.filing.fd[f].acc;
-                self.filing.tbase[t] = e;
-                self.filing.fd[f].top = self.filing.fd[f].top.max(e);
-                self.filing.tnext[t] = self.filing.fd[f].thead;
-                self.filing.fd[f].thead = t as u32;
-            }
-        }
-        // Neighbours of the kept vertex, sorted (deterministic push order).
-        self.scratch.nbr.clear();
-        for &f in self.pm.faces_of(kept) {
-            for w in self.pm.tri(f) {
-                if w != kept {
-                    self.scratch.nbr.push(w);
-                }
-            }
-        }
-        self.scratch.nbr.sort_unstable();
-        self.scratch.nbr.dedup();
-        let nbr = std::mem::take(&mut self.scratch.nbr);
-        for &w in &nbr {
-            self.prefetch_quadric(w);
-        }
-        for &w in &nbr {
-            self.push(kept, w, 0);
-        }
-        // Parked edges of the changed neighbourhood get another chance.
-        // (The kept vertex's own edges were all just queued.)
-        self.unpark(removed, false, NONE);
-        self.unpark(kept, false, NONE);
-        for &w in &nbr {
-            self.unpark(w, true, kept);
-        }
-        self.scratch.nbr = nbr;
-    }
-
-    /// Empties the parked list of `x` (and the partners' entries). With
-    /// `requeue`, queues those edges again, except the one to `skip`.
-    pub(super) fn unpark(&mut self, x: u32, requeue: bool, skip: u32) {
-        // Most vertices have nothing parked: a byte per vertex says so
-        // without touching the list headers (24 bytes each).
-        if !self.has_parked[x as usize] {
-            return;
-        }
-        self.has_parked[x as usize] = false;
-        let list = std::mem::take(&mut self.parked[x as usize]);
-        for &y in &list {
-            let l = &mut self.parked[y as usize];
-            if let Some(i) = l.iter().position(|&z| z == x) {
-                l.swap_remove(i);
-            }
-            self.has_parked[y as usize] = !l.is_empty();
-            if requeue && y != skip && self.pm.is_vertex_alive(y) {
-                self.stats.retries += 1;
-                self.push(x, y, 0);
-            }
-        }
-    }
-
-    // ------------------------------------------------------------ final measures
-
-    /// Frees what only the collapse loop needs (the queue, the quadrics, the
-    /// parked lists, the input adjacency of the walks), before the final
-    /// measurement allocates its BVH: it lowers the peak memory.
-    pub(super) fn release_loop_buffers(&mut self) {
-        self.heap = Heap::default();
-        self.quad = Vec::new();
-        self.parked = Vec::new();
-        self.has_parked = Vec::new();
-        self.changed = Vec::new();
-        self.nstamp = Vec::new();
-        self.inp.vv = Vec::new();
-        self.inp.vt = VertexFaces::default();
-        self.scratch.bucket = Vec::new();
-        self.scratch.stack = Vec::new();
+        self.mesh.geom(f)
     }
 }

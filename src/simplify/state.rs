@@ -4,26 +4,33 @@
 
 use super::*;
 
+/// One run, in groups: the driver ([`super::collapse`]) holds them all and
+/// lends each function the ones it uses.
 pub(super) struct State<'a> {
     pub(super) inp: Input<'a>,
-    pub(super) pm: ProgressiveMesh,
-    pub(super) pos: Vec<DVec3>,
+    pub(super) mesh: CoarseMesh,
     pub(super) quad: Vec<Quadric>,
-    /// Clock (collapse count) at which each vertex last changed.
-    pub(super) changed: Vec<u32>,
-    pub(super) clock: u32,
-    /// Scratch marks of the link condition.
-    pub(super) nstamp: Vec<u32>,
-    pub(super) nclock: u32,
-    pub(super) heap: Heap,
-    pub(super) parked: Vec<Vec<u32>>,
-    pub(super) has_parked: Vec<bool>,
+    pub(super) queue: Queue,
+    pub(super) link: LinkMarks,
+    pub(super) parked: Parked,
     pub(super) max_d: f64,
-    pub(super) max_d2: f64,
     pub(super) stats: SimplifyStats,
     pub(super) clusters: Clusters,
     pub(super) filing: Filing,
     pub(super) scratch: Scratch,
+}
+
+/// Scratch marks of the link condition.
+pub(super) struct LinkMarks {
+    pub(super) nstamp: Vec<u32>,
+    pub(super) nclock: u32,
+}
+
+/// The refused edges waiting for a change of their neighbourhood, listed
+/// at both ends.
+pub(super) struct Parked {
+    pub(super) lists: Vec<Vec<u32>>,
+    pub(super) has_parked: Vec<bool>,
 }
 
 /// The input mesh and its adjacency (compressed rows), read-only during the run.
@@ -37,6 +44,24 @@ pub(super) struct Input<'a> {
     pub(super) vv: Vec<u32>,
     /// Per input triangle: largest distance of one of its points to its nearest corner.
     pub(super) rho: Vec<f64>,
+}
+
+/// The progressive mesh being collapsed and the positions of its vertices
+/// (indexed by original vertex id).
+pub(super) struct CoarseMesh {
+    pub(super) pm: ProgressiveMesh,
+    pub(super) pos: Vec<DVec3>,
+}
+
+/// The coarse faces as they would be after the evaluated collapse: the new
+/// faces and those just outside them from the scratch of the evaluation,
+/// the others as they are (all of them as they are when nothing is being
+/// evaluated, the stamps being stale).
+#[derive(Clone, Copy)]
+pub(super) struct FacesAfter<'a> {
+    pub(super) mesh: &'a CoarseMesh,
+    pub(super) fd: &'a [FaceData],
+    pub(super) scratch: &'a Scratch,
 }
 
 /// Input vertices grouped in clusters (grid cells of side `CLUSTER_CELL * max_d`): a
