@@ -35,7 +35,7 @@ const CG_TOLERANCE: f64 = 1e-2;
 /// Halvings of the step before the global step gives up.
 const HALVINGS: u32 = 10;
 
-pub(super) use super::cg::{dot, sum};
+use super::cg::{dot, sum};
 
 /// Buffers and the state that carries from one step to the next.
 pub struct Global {

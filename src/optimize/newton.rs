@@ -119,9 +119,8 @@ pub(crate) fn project_psd(m: &mut [[f64; 6]; 6]) {
 
 /// Whether the symmetric matrix `m` is positive semidefinite up to
 /// rounding: a Cholesky factorization with no pivot below `-1e-9` of the
-/// largest diagonal entry (pivots within that of zero count as zero: each
-/// face's energy is unchanged by rotations of the sphere, so its Hessian
-/// has three null directions).
+/// largest diagonal entry (pivots within that of zero count as zero: the
+/// 3x3 matrices of [`project_without_rotations`] come padded with zero rows).
 fn semidefinite(m: &[[f64; 6]; 6]) -> bool {
     let big = (0..6).map(|i| m[i][i]).fold(0.0, f64::max);
     if !(big > 0.0) {
@@ -244,11 +243,13 @@ fn face_hessian(
 /// `m` restricted to an orthonormal basis `C` of their complement (3x3),
 /// its negative eigenvalues set to zero (Jacobi), and back, `C M+ C^T`.
 pub(crate) fn project_without_rotations(m: &mut [[f64; 6]; 6], rot: &[[f64; 3]; 6]) {
-    // Orthonormal basis of the rotations, then of their complement (Gram-Schmidt).
-    let mut basis: Vec<[f64; 6]> = Vec::with_capacity(6);
-    let orth = |mut x: [f64; 6], basis: &mut Vec<[f64; 6]>, min: f64| {
+    // Orthonormal basis of the rotations, then of their complement
+    // (Gram-Schmidt): `basis[..count]`, on the stack (this runs for every face).
+    let mut basis = [[0.0f64; 6]; 6];
+    let mut count = 0;
+    let orth = |mut x: [f64; 6], basis: &mut [[f64; 6]; 6], count: &mut usize, min: f64| {
         for _ in 0..2 {
-            for b in basis.iter() {
+            for b in &basis[..*count] {
                 let d: f64 = (0..6).map(|k| x[k] * b[k]).sum();
                 for k in 0..6 {
                     x[k] -= d * b[k];
@@ -257,37 +258,35 @@ pub(crate) fn project_without_rotations(m: &mut [[f64; 6]; 6], rot: &[[f64; 3]; 
         }
         let n = (0..6).map(|k| x[k] * x[k]).sum::<f64>().sqrt();
         if n > min {
-            basis.push(x.map(|v| v / n));
-            true
-        } else {
-            false
+            basis[*count] = x.map(|v| v / n);
+            *count += 1;
         }
     };
     for w in 0..3 {
         let col: [f64; 6] = std::array::from_fn(|a| rot[a][w]);
         let scale = (0..6).map(|k| col[k] * col[k]).sum::<f64>().sqrt();
-        orth(col, &mut basis, 1e-9 * scale.max(1e-300));
+        orth(col, &mut basis, &mut count, 1e-9 * scale.max(1e-300));
     }
-    let rotations = basis.len();
+    let rotations = count;
     for k in 0..6 {
-        if basis.len() == 6 {
+        if count == 6 {
             break;
         }
         let mut e = [0.0; 6];
         e[k] = 1.0;
-        orth(e, &mut basis, 0.3);
+        orth(e, &mut basis, &mut count, 0.3);
     }
-    if basis.len() != 6 {
+    if count != 6 {
         return project_psd(m);
     }
     let c = &basis[rotations..];
     let r = c.len();
     // M = C^T m C.
     let mut small = [[0.0; 6]; 6];
-    let mc: Vec<[f64; 6]> = c
-        .iter()
-        .map(|col| std::array::from_fn(|a| (0..6).map(|b| m[a][b] * col[b]).sum()))
-        .collect();
+    let mut mc = [[0.0f64; 6]; 6];
+    for (mc, col) in mc.iter_mut().zip(c) {
+        *mc = std::array::from_fn(|a| (0..6).map(|b| m[a][b] * col[b]).sum());
+    }
     for i in 0..r {
         for j in 0..r {
             small[i][j] = (0..6).map(|a| c[i][a] * mc[j][a]).sum();
