@@ -589,17 +589,7 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
              stretch, as Praun and Hoppe print it; 1 for an isometry up to scale), area-ratio std \
              the standard deviation of the normalized area ratio; see `src/metrics.rs`.\n"
         );
-        let _ = writeln!(
-            s,
-            "| mesh | energy | certified | log-area std | D_A mean | D_S | stretch eff. | area-ratio std | s |"
-        );
-        let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---:|---:|");
-        for r in &real {
-            for e in ENERGIES {
-                let Some(run) = r.energy(e) else { continue };
-                let _ = writeln!(s, "{}", metrics_row(&r.name, e, run));
-            }
-        }
+        metrics_table(&mut s, &real, &Row::energy);
         let _ = writeln!(s, "\n## Targets\n");
         let _ = writeln!(
             s,
@@ -620,17 +610,7 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
              of all vertices instead of preconditioned gradient steps, here with \
              {NEWTON_SWEEPS} iterations (`relax_sweeps`; the default is 4). Same columns as above.\n"
         );
-        let _ = writeln!(
-            s,
-            "| mesh | energy | certified | log-area std | D_A mean | D_S | stretch eff. | area-ratio std | s |"
-        );
-        let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---:|---:|");
-        for r in &real {
-            for e in ENERGIES {
-                let Some(run) = r.newton(e) else { continue };
-                let _ = writeln!(s, "{}", metrics_row(&r.name, e, run));
-            }
-        }
+        metrics_table(&mut s, &real, &Row::newton);
         let _ = writeln!(s, "\nThe targets, with these runs:\n\n```");
         for line in target_lines(rows, &Row::newton, NEWTON_LABEL) {
             let _ = writeln!(s, "{line}");
@@ -666,6 +646,21 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
 
 /// The label of the targets of the Newton runs.
 const NEWTON_LABEL: &str = " (newton)";
+
+/// The table of every metric of the runs that `pick` chooses, per real mesh and energy.
+fn metrics_table(s: &mut String, real: &[&Row], pick: &dyn Fn(&Row, Energy) -> Option<&Run>) {
+    let _ = writeln!(
+        s,
+        "| mesh | energy | certified | log-area std | D_A mean | D_S | stretch eff. | area-ratio std | s |"
+    );
+    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---:|---:|");
+    for r in real {
+        for e in ENERGIES {
+            let Some(run) = pick(r, e) else { continue };
+            let _ = writeln!(s, "{}", metrics_row(&r.name, e, run));
+        }
+    }
+}
 
 /// One line of the table of every metric of a run.
 fn metrics_row(name: &str, e: Energy, run: &Run) -> String {
