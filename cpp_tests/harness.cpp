@@ -413,6 +413,40 @@ OrientationCount orientations_about(const P3& o, const double* p, const std::vec
   return c;
 }
 
+// The covering degree of `sphere` counted exactly: the faces whose spherical
+// triangle holds a point p that lies on no edge's great circle, each
+// containment three CGAL::orientation(ORIGIN, u, w, p) signs (`sign` is the
+// sign of a face that is not flipped: +1 outward, -1 inward). p is a positive
+// combination of some face's corners; -1 when no candidate is generic.
+long exact_covering_degree(const double* p, const std::vector<uint32_t>& tri, int sign) {
+  const size_t F = tri.size() / 3;
+  if (F == 0) return -1;
+  const CGAL::Orientation want = sign > 0 ? CGAL::POSITIVE : CGAL::NEGATIVE;
+  for (size_t i = 0; i < 64; ++i) {
+    const size_t f0 = (i * F / 64) % F;
+    const double wa = 1.0, wb = 1.0 + 0.577 * (i + 1), wc = 1.0 + 0.301 * (i + 1) * (i + 1);
+    double q[3];
+    for (int k = 0; k < 3; ++k)
+      q[k] = wa * p[3 * tri[3 * f0] + k] + wb * p[3 * tri[3 * f0 + 1] + k] + wc * p[3 * tri[3 * f0 + 2] + k];
+    const P3 pt(q[0], q[1], q[2]);
+    long count = 0;
+    bool generic = true;
+    for (size_t f = 0; f < F && generic; ++f) {
+      bool inside = true;
+      for (int e = 0; e < 3 && inside; ++e) {
+        const double* u = p + 3 * tri[3 * f + e];
+        const double* w = p + 3 * tri[3 * f + (e + 1) % 3];
+        const CGAL::Orientation o = CGAL::orientation(P3(CGAL::ORIGIN), P3(u[0], u[1], u[2]), P3(w[0], w[1], w[2]), pt);
+        if (o == CGAL::ZERO) generic = false;
+        inside = o == want;
+      }
+      if (generic && inside) ++count;
+    }
+    if (generic) return count;
+  }
+  return -1;
+}
+
 // ------------------------------------------------------------- map tests ---
 
 struct Topology {
@@ -520,6 +554,11 @@ void run_method(const Input& in, const Topology& topo, uint32_t method, const ch
   const size_t flipped = topo.orientation > 0 ? oc.negative : oc.positive;
   check(good == F, fmt("CGAL::orientation(ORIGIN, a, b, c) is %s for every face: %zu flipped, %zu degenerate of %zu",
                        want_name, flipped, oc.zero, F));
+  if (flipped == 0 && oc.zero == 0) {
+    const long degree = exact_covering_degree(sphere.data(), in.tri, topo.orientation);
+    check(degree == 1, fmt("CGAL's exact orientations count the faces over a generic point: %ld (covering degree 1)",
+                           degree));
+  }
   size_t rejected = 0;
   SM sm = make_sm(sphere.data(), V, in.tri, &rejected);
   const long euler = static_cast<long>(sm.number_of_vertices()) - static_cast<long>(sm.number_of_edges()) +
