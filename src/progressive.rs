@@ -209,24 +209,30 @@ impl ProgressiveMesh {
         if left == right {
             return false;
         }
-        let mut common = 0;
-        for &f in &self.vf[removed as usize] {
-            for &w in &self.tris[f as usize] {
-                if w == removed || w == kept {
-                    continue;
-                }
-                // w is a neighbour of `removed`; is it one of `kept`?
-                if w != left
-                    && w != right
-                    && self.vf[kept as usize]
-                        .iter()
-                        .any(|&g| self.tris[g as usize].contains(&w))
-                {
-                    common += 1;
-                }
-            }
+        // No neighbour of `removed` but `left` and `right` is one of `kept`.
+        let (vr, vk) = (&self.vf[removed as usize], &self.vf[kept as usize]);
+        let other = |w: u32| w != removed && w != kept && w != left && w != right;
+        if vr.len() * vk.len() <= 256 {
+            !vr.iter().any(|&f| {
+                self.tris[f as usize].iter().any(|&w| {
+                    other(w) && vk.iter().any(|&g| self.tris[g as usize].contains(&w))
+                })
+            })
+        } else {
+            // High valences (the coarse levels of long thin parts): kept's
+            // neighbours sorted once instead of a scan per neighbour.
+            let mut nk: Vec<u32> = vk
+                .iter()
+                .flat_map(|&g| self.tris[g as usize])
+                .filter(|&w| other(w))
+                .collect();
+            nk.sort_unstable();
+            !vr.iter().any(|&f| {
+                self.tris[f as usize]
+                    .iter()
+                    .any(|&w| other(w) && nk.binary_search(&w).is_ok())
+            })
         }
-        common == 0
     }
 
     fn third(t: [u32; 3], a: u32, b: u32) -> u32 {

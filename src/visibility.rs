@@ -262,23 +262,17 @@ fn collapse_score(pm: &ProgressiveMesh, positions: &[DVec3], removed: u32, kept:
         });
         (orient_origin(p[0], p[1], p[2]) <= 0) as i64
     };
-    let mut before = 0;
-    let mut after = 0;
+    // The faces of `kept` that do not touch `removed` are the same before
+    // and after: they add as much to both counts, so they are not counted.
+    let mut change = 0;
     for &f in pm.faces_of(removed) {
         let t = pm.tri(f);
-        before += hidden(t, None);
+        change -= hidden(t, None);
         if !t.contains(&kept) {
-            after += hidden(t, Some((removed, kept)));
+            change += hidden(t, Some((removed, kept)));
         }
     }
-    for &f in pm.faces_of(kept) {
-        let t = pm.tri(f);
-        if !t.contains(&removed) {
-            before += hidden(t, None);
-            after += hidden(t, None);
-        }
-    }
-    after - before
+    change
 }
 
 fn regular_tetrahedron(

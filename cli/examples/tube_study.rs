@@ -1,7 +1,9 @@
 //! Maps the generated tubes (spherize::shapes::small_tubes, and with
 //! `--large` large_tubes; with `--hard`, the generated hard shapes instead
 //! of the small tubes) with several area weights and prints the status,
-//! the time and the distortion figures.
+//! the time (total and of the slow stages) and the distortion figures.
+//! A reinsertion time includes a failed first attempt of steps 2 to 5 when
+//! the pipeline retried them (see `pipeline::curvature_method`).
 //!
 //!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...]
 
@@ -37,13 +39,20 @@ fn main() {
             match spherize(&s.positions, &s.triangles, &opts, &mut Progress::none()) {
                 Ok(out) => {
                     let d = metrics::measure(&s.positions, &out.sphere, &s.triangles);
+                    let r = &out.report;
                     println!(
-                        "{:<22} V {:>6} w {w:<5} ok {:.2}s log-area std {:.3} D_A {:.3e}",
+                        "{:<22} V {:>6} w {w:<5} ok {:.2}s log-area std {:.3} D_A {:.3e} \
+                         (simplify {:.2}s, projection and fallback {:.2}s, reinsertion {:.2}s, \
+                         final phase {:.2}s)",
                         s.name,
                         s.positions.len(),
                         t.elapsed().as_secs_f64(),
                         d.log_area_std,
-                        d.angle_mean
+                        d.angle_mean,
+                        r.time_simplify,
+                        r.time_project,
+                        r.time_reinsert,
+                        r.time_relax
                     );
                 }
                 Err(e) => println!(
