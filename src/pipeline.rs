@@ -20,6 +20,7 @@ use glam::DVec3;
 
 use crate::baselines;
 use crate::certify::certify;
+use crate::error::Status;
 use crate::error::{MemoryEstimate, Result, probe_memory};
 use crate::flatten::{FlattenOptions, flatten};
 use crate::mesh::{Mesh, ValidateOptions};
@@ -29,7 +30,7 @@ use crate::optimize::{OptimizeOptions, Threads, optimize};
 use crate::options::{Method, Options};
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
-use crate::reinsert::reinsert;
+use crate::reinsert::{reinsert, retry_coarse_area_weight};
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
 use crate::visibility::{covering_degree, fallback, invisible_faces, kernel_point, project};
@@ -220,12 +221,98 @@ fn simplify_normalized(
 }
 
 /// Steps 2 to 5 and the optimizer's final phase.
+///
+/// When step 5 cannot place a split (`DidNotConverge`: the kernel of a
+/// ring thinner than the rounding of a unit vector, where a long thin part
+/// was crushed while the mesh was coarse), steps 2 to 5 run once more with
+/// more area at the coarse levels ([`retry_coarse_area_weight`]); a map
+/// that succeeds the first time is the same as without the retry. Steps 2
+/// to 4 are deterministic, so they give the same coarse mesh again; they
+/// are rerun rather than kept, so that the first attempt's buffers are
+/// freed before the second starts. The progress callback sees the stages
+/// of the second attempt after those of the first; the report is the
+/// second attempt's, its reinsertion time including the first attempt.
 fn curvature_method(
     mesh: &Mesh,
     normalized: &[DVec3],
     tris: &[[u32; 3]],
     pose: &Pose,
     opts: &Options,
+    progress: &mut Progress,
+    report: &mut Report,
+) -> Result<Vec<DVec3>> {
+    let threads = Threads::new(opts.threads)?;
+    let start = report.clone();
+    let t = Instant::now();
+    let retry_weight = retry_coarse_area_weight(opts.effective_area_weight());
+    let mut positions = match coarse_to_fine(
+        mesh, normalized, tris, pose, opts, 0.0, &threads, progress, report,
+    ) {
+        Err(e)
+            if e.status == Status::DidNotConverge
+                && opts.effective_area_weight() < retry_weight =>
+        {
+            let first = t.elapsed().as_secs_f64();
+            *report = start;
+            let positions = coarse_to_fine(
+                mesh,
+                normalized,
+                tris,
+                pose,
+                opts,
+                retry_weight,
+                &threads,
+                progress,
+                report,
+            )
+            .map_err(|mut e2| {
+                e2.message = format!(
+                    "{} (also after a retry with area weight {retry_weight} at the coarse \
+                     levels; the first attempt: {})",
+                    e2.message, e.message
+                );
+                e2
+            })?;
+            report.time_reinsert += first;
+            positions
+        }
+        r => r?,
+    };
+
+    // Beyond the paper: the optimizer's final phase on the full mesh.
+    let t = Instant::now();
+    progress.report(Stage::Relax, 0.0)?;
+    let ostats = optimize(
+        &mut positions,
+        normalized,
+        tris,
+        &OptimizeOptions {
+            area_weight: opts.effective_area_weight(),
+            iterations: opts.relax_sweeps,
+            newton: opts.newton,
+            ..OptimizeOptions::default()
+        },
+        &threads,
+        progress,
+    )?;
+    report.relax_moves = ostats.moves;
+    report.optimize_iterations = ostats.iterations;
+    report.time_relax = t.elapsed().as_secs_f64();
+    Ok(positions)
+}
+
+/// Steps 2 to 5: the embedding of the full mesh before the final phase,
+/// with `coarse_area_weight` at the coarse levels of step 5 (see
+/// [`crate::reinsert::ReinsertOptions::coarse_area_weight`]).
+#[allow(clippy::too_many_arguments)]
+fn coarse_to_fine(
+    mesh: &Mesh,
+    normalized: &[DVec3],
+    tris: &[[u32; 3]],
+    pose: &Pose,
+    opts: &Options,
+    coarse_area_weight: f64,
+    threads: &Threads,
     progress: &mut Progress,
     report: &mut Report,
 ) -> Result<Vec<DVec3>> {
@@ -321,7 +408,6 @@ fn curvature_method(
     report.time_project = t.elapsed().as_secs_f64();
 
     // Step 5.
-    let threads = Threads::new(opts.threads)?;
     let t = Instant::now();
     progress.report(Stage::Reinsert, 0.0)?;
     let stats = reinsert(
@@ -329,7 +415,8 @@ fn curvature_method(
         &mut positions,
         normalized,
         opts.effective_area_weight(),
-        &threads,
+        coarse_area_weight,
+        threads,
         progress,
     )?;
     report.splits = stats.splits;
@@ -337,26 +424,6 @@ fn curvature_method(
     report.area_weight = opts.effective_area_weight();
     report.time_reinsert = t.elapsed().as_secs_f64();
     debug_assert_eq!(pm.collapses().len(), 0);
-
-    // Beyond the paper: the optimizer's final phase on the full mesh.
-    let t = Instant::now();
-    progress.report(Stage::Relax, 0.0)?;
-    let ostats = optimize(
-        &mut positions,
-        normalized,
-        tris,
-        &OptimizeOptions {
-            area_weight: opts.effective_area_weight(),
-            iterations: opts.relax_sweeps,
-            newton: opts.newton,
-            ..OptimizeOptions::default()
-        },
-        &threads,
-        progress,
-    )?;
-    report.relax_moves = ostats.moves;
-    report.optimize_iterations = ostats.iterations;
-    report.time_relax = t.elapsed().as_secs_f64();
     Ok(positions)
 }
 

@@ -44,6 +44,11 @@
 //!    tetrahedron, then this reinsertion), and the split retried. If that
 //!    also fails the call returns `DidNotConverge` rather than a map with an
 //!    invalid face.
+//! 6. The pipeline then runs steps 2 to 5 once more with more area at the
+//!    levels below `coarse_below` vertices (`coarse_area_weight`, see
+//!    [`retry_coarse_area_weight`]), and only a second failure reaches the
+//!    caller. Long thin parts need it: the coarse levels crush them unless
+//!    area dominates there.
 //!
 //! # Optimization
 //! After each split, `kept` and `removed` move toward their mean-value
@@ -116,6 +121,10 @@ pub struct ReinsertOptions {
     pub coarse_below: usize,
     /// The optimizer's weight of area against angles ([`crate::optimize::energy`]).
     pub area_weight: f64,
+    /// The least area weight of the levels below `coarse_below` vertices
+    /// (0: `area_weight` there too). The pipeline's retry of step 5 sets it
+    /// ([`retry_coarse_area_weight`]).
+    pub coarse_area_weight: f64,
     /// Reference angles below this (degrees) are regularized at the levels.
     pub level_min_angle_deg: f64,
     /// Möbius centring before each level sweep ([`mobius_center`]).
@@ -149,6 +158,7 @@ impl Default for ReinsertOptions {
             coarse_ratio: 1.25,
             coarse_below: 2000,
             area_weight: 0.75,
+            coarse_area_weight: 0.0,
             level_min_angle_deg: 3.0,
             mobius: true,
             centroids: true,
@@ -208,16 +218,19 @@ pub struct ReinsertStats {
 /// embedding of the current level of `pm` (alive vertices, unit vectors, every
 /// face positive); on success it holds one of the full mesh. `reference`
 /// holds the PCA-normalized input positions (for shape-aware placement).
+/// `coarse_area_weight` is [`ReinsertOptions::coarse_area_weight`].
 pub fn reinsert(
     pm: &mut ProgressiveMesh,
     sphere: &mut [DVec3],
     reference: &[DVec3],
     area_weight: f64,
+    coarse_area_weight: f64,
     threads: &Threads,
     progress: &mut Progress,
 ) -> Result<ReinsertStats> {
     let opts = ReinsertOptions {
         area_weight,
+        coarse_area_weight,
         ..ReinsertOptions::default()
     };
     reinsert_with(pm, sphere, reference, &opts, threads, progress)
@@ -326,6 +339,11 @@ pub fn reinsert_with(
     // part is crushed exponentially while the mesh is coarse, past what
     // later splits can be placed in (conformal maps of tubes).
     let weights = Weights::from_area_weight(opts.area_weight.max(MIN_LEVEL_AREA_WEIGHT));
+    let coarse_weights = Weights::from_area_weight(
+        opts.area_weight
+            .max(MIN_LEVEL_AREA_WEIGHT)
+            .max(opts.coarse_area_weight),
+    );
     let min_angle = opts.level_min_angle_deg.to_radians().clamp(1e-6, 1.0);
     progress.report(Stage::Reinsert, 0.0)?;
     while let Some(c) = pm.split() {
@@ -413,8 +431,12 @@ pub fn reinsert_with(
                 min_angle,
                 &mut work.refs,
             );
-            stats.moves +=
-                optimize_level(pm, sphere, &work.refs, weights, opts.level_sweeps, threads);
+            let w = if work.alive.len() < opts.coarse_below {
+                coarse_weights
+            } else {
+                weights
+            };
+            stats.moves += optimize_level(pm, sphere, &work.refs, w, opts.level_sweeps, threads);
             next_level = grow(work.alive.len());
         }
     }
@@ -469,6 +491,18 @@ fn optimize_level(
 
 /// The least area weight of the optimizer at the levels of step 5.
 const MIN_LEVEL_AREA_WEIGHT: f64 = 0.05;
+
+/// The least area weight of the coarse levels when the pipeline retries a
+/// step 5 that could not place a split (see [`crate::pipeline`]), for a map
+/// with area weight `w`: 0.95, or halfway from `w` to 1 when that is more.
+/// Area spread while the mesh is coarse leaves room for the splits of long
+/// thin parts. Measured with `tube_study --large`: with the retry, the
+/// straight tubes 10^3 and 10^4 diameters long and the U bend are certified
+/// at every weight it tries (0, 0.75, 0.97), and the small flat spiral at
+/// 0.97; without it, six of those maps were refused.
+pub fn retry_coarse_area_weight(w: f64) -> f64 {
+    (0.5 * (1.0 + w)).max(0.95)
+}
 
 /// Vertex visits a level may use beyond its regular sweeps.
 const COARSE_WORK: usize = 4_000;
@@ -1331,6 +1365,7 @@ mod tests {
                 &mut sphere,
                 &reference,
                 0.5,
+                0.0,
                 &Threads::new(2).unwrap(),
                 &mut Progress::none(),
             )
@@ -1435,6 +1470,7 @@ mod tests {
             &mut sphere,
             &reference,
             0.5,
+            0.0,
             &Threads::new(2).unwrap(),
             &mut Progress::none(),
         )

@@ -37,10 +37,12 @@
 //! rather than leave it where angles alone would put it.
 //!
 //! Status: these tests state what the issue asks, and the optimizer does not
-//! pass them yet: every tube is either refused in step 5 or mapped with a
-//! crushed slice (`cargo test --release --test tubes -- --ignored` prints
-//! each one's shares). They are ignored rather than loosened until it does;
-//! the criterion's own test runs always.
+//! pass them yet: every tube is either refused in step 5 (the large flat
+//! spiral) or mapped with a crushed slice (`cargo test --release --test
+//! tubes -- --ignored` prints each one's shares). They are ignored rather
+//! than loosened until it does; the criterion's own test runs always, and
+//! so does the weaker requirement that every other tube map be certified
+//! (`certified_*`).
 //!
 //! Every tube runs with `--ignored`: the small ones (3,202 to 4,002 vertices) and
 //! the large ones (32,002 and 36,002 vertices, 10^3 and 10^4 diameters),
@@ -218,6 +220,75 @@ tube_tests! {
     spiral_conformal: large("spiral-tube"), Conformal;
     #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
     spiral_authalic: large("spiral-tube"), Authalic;
+}
+
+/// The part of the issue these tubes already meet: the map is returned and
+/// certified (every face positive, degree 1, checked again here by the
+/// report and the exact degree), crushed or not. Each of these maps but
+/// the small straight ones was refused in step 5 at some energy before the
+/// pipeline retried step 5 with more area at the coarse levels (see
+/// `pipeline::curvature_method`); the large flat spiral still is, at every
+/// energy, and stays out of this list.
+fn certified(t: &Tube, energy: Energy) {
+    let s = &t.shape;
+    let opts = Options {
+        energy,
+        ..Options::default()
+    };
+    let start = Instant::now();
+    let out = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none())
+        .unwrap_or_else(|e| panic!("{} {}: refused: {e}", s.name, energy.name()));
+    let c = spherize::certify::check(&out.sphere, &s.triangles);
+    assert!(c.is_valid(), "{} {}: {c:?}", s.name, energy.name());
+    assert_eq!(
+        (out.report.flipped_faces, out.report.degenerate_faces),
+        (0, 0)
+    );
+    eprintln!(
+        "{} ({} vertices) {}: certified in {:.2} s",
+        s.name,
+        s.positions.len(),
+        energy.name(),
+        start.elapsed().as_secs_f64()
+    );
+}
+
+macro_rules! certified_tests {
+    ($($test:ident: $make:ident($name:literal), $energy:ident;)*) => {
+        $(
+            #[test]
+            fn $test() {
+                certified(&$make($name), Energy::$energy);
+            }
+        )*
+    };
+}
+
+certified_tests! {
+    certified_straight_1e2_balanced: small("straight-tube-1e2"), Balanced;
+    certified_straight_1e2_conformal: small("straight-tube-1e2"), Conformal;
+    certified_straight_1e2_authalic: small("straight-tube-1e2"), Authalic;
+    certified_straight_1e3_small_balanced: small("straight-tube-1e3"), Balanced;
+    certified_straight_1e3_small_conformal: small("straight-tube-1e3"), Conformal;
+    certified_straight_1e3_small_authalic: small("straight-tube-1e3"), Authalic;
+    certified_bent_small_balanced: small("bent-tube"), Balanced;
+    certified_bent_small_conformal: small("bent-tube"), Conformal;
+    certified_bent_small_authalic: small("bent-tube"), Authalic;
+    certified_helix_small_balanced: small("helix-tube"), Balanced;
+    certified_helix_small_conformal: small("helix-tube"), Conformal;
+    certified_helix_small_authalic: small("helix-tube"), Authalic;
+    certified_spiral_small_balanced: small("spiral-tube"), Balanced;
+    certified_spiral_small_conformal: small("spiral-tube"), Conformal;
+    certified_spiral_small_authalic: small("spiral-tube"), Authalic;
+    certified_straight_1e4_balanced: large("straight-tube-1e4"), Balanced;
+    certified_straight_1e4_conformal: large("straight-tube-1e4"), Conformal;
+    certified_straight_1e4_authalic: large("straight-tube-1e4"), Authalic;
+    certified_straight_1e3_balanced: large("straight-tube-1e3"), Balanced;
+    certified_straight_1e3_conformal: large("straight-tube-1e3"), Conformal;
+    certified_straight_1e3_authalic: large("straight-tube-1e3"), Authalic;
+    certified_bent_balanced: large("bent-tube"), Balanced;
+    certified_bent_conformal: large("bent-tube"), Conformal;
+    certified_bent_authalic: large("bent-tube"), Authalic;
 }
 
 /// The criterion itself, on maps made by hand: a map that spreads the
