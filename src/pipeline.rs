@@ -30,7 +30,7 @@ use crate::optimize::{OptimizeOptions, Threads, optimize};
 use crate::options::{Method, Options};
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
-use crate::reinsert::{reinsert, retry_coarse_area_weight};
+use crate::reinsert::{ReinsertOptions, reinsert_with, retry_coarse_area_weight};
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
 use crate::visibility::{covering_degree, fallback, invisible_faces, kernel_point, project};
@@ -225,7 +225,8 @@ fn simplify_normalized(
 /// When step 5 cannot place a split (`DidNotConverge`: the kernel of a
 /// ring thinner than the rounding of a unit vector, where a long thin part
 /// was crushed while the mesh was coarse), steps 2 to 5 run once more with
-/// more area at the coarse levels ([`retry_coarse_area_weight`]); a map
+/// more area and more iterations at the coarse levels
+/// ([`ReinsertOptions::retry`]); a map
 /// that succeeds the first time is the same as without the retry. Steps 2
 /// to 4 are deterministic, so they give the same coarse mesh again; they
 /// are rerun rather than kept, so that the first attempt's buffers are
@@ -244,32 +245,22 @@ fn curvature_method(
     let threads = Threads::new(opts.threads)?;
     let start = report.clone();
     let t = Instant::now();
-    let retry_weight = retry_coarse_area_weight(opts.effective_area_weight());
     let mut positions = match coarse_to_fine(
-        mesh, normalized, tris, pose, opts, 0.0, &threads, progress, report,
+        mesh, normalized, tris, pose, opts, false, &threads, progress, report,
     ) {
-        Err(e)
-            if e.status == Status::DidNotConverge
-                && opts.effective_area_weight() < retry_weight =>
-        {
+        Err(e) if e.status == Status::DidNotConverge => {
             let first = t.elapsed().as_secs_f64();
             *report = start;
             let positions = coarse_to_fine(
-                mesh,
-                normalized,
-                tris,
-                pose,
-                opts,
-                retry_weight,
-                &threads,
-                progress,
-                report,
+                mesh, normalized, tris, pose, opts, true, &threads, progress, report,
             )
             .map_err(|mut e2| {
                 e2.message = format!(
-                    "{} (also after a retry with area weight {retry_weight} at the coarse \
-                     levels; the first attempt: {})",
-                    e2.message, e.message
+                    "{} (also after a retry with area weight {} and more iterations at \
+                     the coarse levels; the first attempt: {})",
+                    e2.message,
+                    retry_coarse_area_weight(opts.effective_area_weight()),
+                    e.message
                 );
                 e2
             })?;
@@ -301,9 +292,9 @@ fn curvature_method(
     Ok(positions)
 }
 
-/// Steps 2 to 5: the embedding of the full mesh before the final phase,
-/// with `coarse_area_weight` at the coarse levels of step 5 (see
-/// [`crate::reinsert::ReinsertOptions::coarse_area_weight`]).
+/// Steps 2 to 5: the embedding of the full mesh before the final phase;
+/// `retry`: with the options of the second attempt
+/// ([`ReinsertOptions::retry`]).
 #[allow(clippy::too_many_arguments)]
 fn coarse_to_fine(
     mesh: &Mesh,
@@ -311,7 +302,7 @@ fn coarse_to_fine(
     tris: &[[u32; 3]],
     pose: &Pose,
     opts: &Options,
-    coarse_area_weight: f64,
+    retry: bool,
     threads: &Threads,
     progress: &mut Progress,
     report: &mut Report,
@@ -410,12 +401,19 @@ fn coarse_to_fine(
     // Step 5.
     let t = Instant::now();
     progress.report(Stage::Reinsert, 0.0)?;
-    let stats = reinsert(
+    let w = opts.effective_area_weight();
+    let stats = reinsert_with(
         &mut pm,
         &mut positions,
         normalized,
-        opts.effective_area_weight(),
-        coarse_area_weight,
+        &if retry {
+            ReinsertOptions::retry(w)
+        } else {
+            ReinsertOptions {
+                area_weight: w,
+                ..ReinsertOptions::default()
+            }
+        },
         threads,
         progress,
     )?;

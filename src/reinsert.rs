@@ -44,11 +44,11 @@
 //!    tetrahedron, then this reinsertion), and the split retried. If that
 //!    also fails the call returns `DidNotConverge` rather than a map with an
 //!    invalid face.
-//! 6. The pipeline then runs steps 2 to 5 once more with more area at the
-//!    levels below `coarse_below` vertices (`coarse_area_weight`, see
-//!    [`retry_coarse_area_weight`]), and only a second failure reaches the
+//! 6. The pipeline then runs steps 2 to 5 once more with more area and more
+//!    iterations at the levels below `coarse_below` vertices
+//!    ([`ReinsertOptions::retry`]), and only a second failure reaches the
 //!    caller. Long thin parts need it: the coarse levels crush them unless
-//!    area dominates there.
+//!    area dominates there and is given the iterations to spread.
 //!
 //! # Optimization
 //! After each split, `kept` and `removed` move toward their mean-value
@@ -122,9 +122,12 @@ pub struct ReinsertOptions {
     /// The optimizer's weight of area against angles ([`crate::optimize::energy`]).
     pub area_weight: f64,
     /// The least area weight of the levels below `coarse_below` vertices
-    /// (0: `area_weight` there too). The pipeline's retry of step 5 sets it
-    /// ([`retry_coarse_area_weight`]).
+    /// (0: `area_weight` there too).
     pub coarse_area_weight: f64,
+    /// A level below `coarse_below` vertices runs extra iterations for up
+    /// to `coarse_work` vertex visits, at most `coarse_iterations` in all.
+    pub coarse_work: usize,
+    pub coarse_iterations: u32,
     /// Reference angles below this (degrees) are regularized at the levels.
     pub level_min_angle_deg: f64,
     /// Möbius centring before each level sweep ([`mobius_center`]).
@@ -159,6 +162,8 @@ impl Default for ReinsertOptions {
             coarse_below: 2000,
             area_weight: 0.75,
             coarse_area_weight: 0.0,
+            coarse_work: 4_000,
+            coarse_iterations: 20,
             level_min_angle_deg: 3.0,
             mobius: true,
             centroids: true,
@@ -171,6 +176,29 @@ impl Default for ReinsertOptions {
 }
 
 impl ReinsertOptions {
+    /// The options of the pipeline's second attempt at step 5, after a
+    /// split could not be placed ([`crate::pipeline`]), for a map of area
+    /// weight `w`: the coarse levels weigh area at least
+    /// [`retry_coarse_area_weight`] and may run twice the iterations (for
+    /// up to 8000 vertex visits, at most 40). Area spread while the mesh is
+    /// coarse leaves room for the splits of long thin parts, which the
+    /// coarse levels otherwise crush.
+    ///
+    /// Measured with `tube_study --large` (9 tubes, 3 weights): all 27 maps
+    /// certified with these options, 18 without a retry, 24 with the area
+    /// weight alone. The tubes are sensitive to the amount of work: with
+    /// 8000 visits and at most 20 iterations, or 20000 and 60, the 10^4
+    /// cylinder or the 16-turn spiral was refused again at some weight.
+    pub fn retry(w: f64) -> Self {
+        ReinsertOptions {
+            area_weight: w,
+            coarse_area_weight: retry_coarse_area_weight(w),
+            coarse_work: 8_000,
+            coarse_iterations: 40,
+            ..ReinsertOptions::default()
+        }
+    }
+
     /// Placement only: the `eps` construction (and the rescue, with the
     /// re-embedding only as the last resort of a split), `kept` moving
     /// once after each split, no other optimization.
@@ -218,19 +246,16 @@ pub struct ReinsertStats {
 /// embedding of the current level of `pm` (alive vertices, unit vectors, every
 /// face positive); on success it holds one of the full mesh. `reference`
 /// holds the PCA-normalized input positions (for shape-aware placement).
-/// `coarse_area_weight` is [`ReinsertOptions::coarse_area_weight`].
 pub fn reinsert(
     pm: &mut ProgressiveMesh,
     sphere: &mut [DVec3],
     reference: &[DVec3],
     area_weight: f64,
-    coarse_area_weight: f64,
     threads: &Threads,
     progress: &mut Progress,
 ) -> Result<ReinsertStats> {
     let opts = ReinsertOptions {
         area_weight,
-        coarse_area_weight,
         ..ReinsertOptions::default()
     };
     reinsert_with(pm, sphere, reference, &opts, threads, progress)
@@ -436,7 +461,7 @@ pub fn reinsert_with(
             } else {
                 weights
             };
-            stats.moves += optimize_level(pm, sphere, &work.refs, w, opts.level_sweeps, threads);
+            stats.moves += optimize_level(pm, sphere, &work.refs, w, opts, threads);
             next_level = grow(work.alive.len());
         }
     }
@@ -452,23 +477,23 @@ pub fn reinsert_with(
     Ok(stats)
 }
 
-/// Runs the optimizer on the current level of `pm`: `sweeps` iterations
-/// (each a global step and a local sweep), more on small levels (up to
-/// 30, for at most COARSE_WORK vertex visits), where they are cheap and
-/// where the area they spread matters most.
+/// Runs the optimizer on the current level of `pm`: `opts.level_sweeps`
+/// iterations (each a global step and a local sweep), more on small levels
+/// (up to `opts.coarse_iterations`, for at most `opts.coarse_work` vertex
+/// visits), where they are cheap and where the area they spread matters most.
 fn optimize_level(
     pm: &ProgressiveMesh,
     sphere: &mut [DVec3],
     refs: &[FaceRef],
     weights: Weights,
-    sweeps: u32,
+    opts: &ReinsertOptions,
     threads: &Threads,
 ) -> u64 {
     let sub = pm.extract();
     let local_refs: Vec<FaceRef> = sub.faces.iter().map(|&f| refs[f as usize]).collect();
     let mut local: Vec<DVec3> = sub.vertices.iter().map(|&v| sphere[v as usize]).collect();
-    let extra = (COARSE_WORK / sub.vertices.len().max(1)) as u32;
-    let iterations = sweeps.max(extra.min(20));
+    let extra = (opts.coarse_work / sub.vertices.len().max(1)) as u32;
+    let iterations = opts.level_sweeps.max(extra.min(opts.coarse_iterations));
     let mesh = optimize::FixedMesh::new(local.len(), &sub.tris);
     let Ok(st) = optimize::optimize_embedding(
         &mut local,
@@ -492,20 +517,12 @@ fn optimize_level(
 /// The least area weight of the optimizer at the levels of step 5.
 const MIN_LEVEL_AREA_WEIGHT: f64 = 0.05;
 
-/// The least area weight of the coarse levels when the pipeline retries a
-/// step 5 that could not place a split (see [`crate::pipeline`]), for a map
-/// with area weight `w`: 0.95, or halfway from `w` to 1 when that is more.
-/// Area spread while the mesh is coarse leaves room for the splits of long
-/// thin parts. Measured with `tube_study --large`: with the retry, the
-/// straight tubes 10^3 and 10^4 diameters long and the U bend are certified
-/// at every weight it tries (0, 0.75, 0.97), and the small flat spiral at
-/// 0.97; without it, six of those maps were refused.
+/// The least area weight of the coarse levels in the pipeline's second
+/// attempt at step 5 ([`ReinsertOptions::retry`]), for a map with area
+/// weight `w`: 0.95, or halfway from `w` to 1 when that is more.
 pub fn retry_coarse_area_weight(w: f64) -> f64 {
     (0.5 * (1.0 + w)).max(0.95)
 }
-
-/// Vertex visits a level may use beyond its regular sweeps.
-const COARSE_WORK: usize = 4_000;
 
 /// The optimizer's reference of every alive face of the level: the shape
 /// of the triangle of its corners' `shape` positions (cluster centroids),
@@ -1365,7 +1382,6 @@ mod tests {
                 &mut sphere,
                 &reference,
                 0.5,
-                0.0,
                 &Threads::new(2).unwrap(),
                 &mut Progress::none(),
             )
@@ -1470,7 +1486,6 @@ mod tests {
             &mut sphere,
             &reference,
             0.5,
-            0.0,
             &Threads::new(2).unwrap(),
             &mut Progress::none(),
         )

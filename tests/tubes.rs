@@ -37,12 +37,11 @@
 //! rather than leave it where angles alone would put it.
 //!
 //! Status: these tests state what the issue asks, and the optimizer does not
-//! pass them yet: every tube is either refused in step 5 (the large flat
-//! spiral) or mapped with a crushed slice (`cargo test --release --test
-//! tubes -- --ignored` prints each one's shares). They are ignored rather
-//! than loosened until it does; the criterion's own test runs always, and
-//! so does the weaker requirement that every other tube map be certified
-//! (`certified_*`).
+//! pass them yet: every tube is mapped, certified, but with a crushed slice
+//! (`cargo test --release --test tubes -- --ignored` prints each one's
+//! shares). They are ignored rather than loosened until it does; the
+//! criterion's own test runs always, and so does the weaker requirement
+//! that every tube map be certified (`certified_*`).
 //!
 //! Every tube runs with `--ignored`: the small ones (3,202 to 4,002 vertices) and
 //! the large ones (32,002 and 36,002 vertices, 10^3 and 10^4 diameters),
@@ -224,11 +223,10 @@ tube_tests! {
 
 /// The part of the issue these tubes already meet: the map is returned and
 /// certified (every face positive, degree 1, checked again here by the
-/// report and the exact degree), crushed or not. Each of these maps but
-/// the small straight ones was refused in step 5 at some energy before the
-/// pipeline retried step 5 with more area at the coarse levels (see
-/// `pipeline::curvature_method`); the large flat spiral still is, at every
-/// energy, and stays out of this list.
+/// report and the exact degree), crushed or not. Several of these maps
+/// (the large tubes, the small spiral at the authalic weight) were refused
+/// in step 5 before the pipeline retried step 5 with more area and more
+/// iterations at the coarse levels (see `pipeline::curvature_method`).
 fn certified(t: &Tube, energy: Energy) {
     let s = &t.shape;
     let opts = Options {
@@ -289,6 +287,9 @@ certified_tests! {
     certified_bent_balanced: large("bent-tube"), Balanced;
     certified_bent_conformal: large("bent-tube"), Conformal;
     certified_bent_authalic: large("bent-tube"), Authalic;
+    certified_spiral_balanced: large("spiral-tube"), Balanced;
+    certified_spiral_conformal: large("spiral-tube"), Conformal;
+    certified_spiral_authalic: large("spiral-tube"), Authalic;
 }
 
 /// The criterion itself, on maps made by hand: a map that spreads the
