@@ -8,7 +8,12 @@
 //! before mapping (nefertiti twice: 799,506 vertices). Each mesh is mapped
 //! `--repeat` times (default 3) and the fastest run is printed. Peak memory is
 //! the process's high-water mark (VmHWM), which includes reading the file;
-//! run one mesh per process to attribute it.
+//! run one mesh per process to attribute it. "library MB" is the library's
+//! own peak: the high-water mark of resident memory during the call
+//! (reset before it through /proc/self/clear_refs) minus the resident
+//! memory just before it (the caller's arrays, the file's data and the
+//! program), the largest over the repeats. Resident, not reserved: the
+//! memory estimate that a call probes before it starts is not touched.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -16,14 +21,38 @@ use std::time::Instant;
 use spherize::{Options, Progress, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
 
-fn peak_memory_mb() -> f64 {
+/// A field of /proc/self/status, in MB (NaN if absent).
+fn status_mb(field: &str) -> f64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     status
         .lines()
-        .find(|l| l.starts_with("VmHWM:"))
+        .find(|l| l.starts_with(field))
         .and_then(|l| l.split_whitespace().nth(1))
         .and_then(|kb| kb.parse::<f64>().ok())
         .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn peak_memory_mb() -> f64 {
+    status_mb("VmHWM:")
+}
+
+unsafe extern "C" {
+    /// glibc: returns the freed memory it still holds to the system.
+    fn malloc_trim(pad: usize) -> i32;
+}
+
+/// Returns freed memory to the system (so that the library cannot reuse
+/// resident pages the caller freed, which would hide them from its peak),
+/// resets the high-water mark of resident memory to the current resident
+/// memory (Linux: "5" to /proc/self/clear_refs) and returns it; NaN when
+/// the reset is refused, so that no wrong figure is printed.
+fn reset_peak_mb() -> f64 {
+    // SAFETY: malloc_trim takes no pointer and only releases free memory.
+    unsafe { malloc_trim(0) };
+    match std::fs::write("/proc/self/clear_refs", "5") {
+        Ok(()) => status_mb("VmRSS:"),
+        Err(_) => f64::NAN,
+    }
 }
 
 fn main() {
@@ -56,9 +85,9 @@ fn main() {
         meshes.push(shared.join("meshes/valid/nefertiti.obj"));
     }
     println!(
-        "| mesh | vertices | total s | validate | normalize | simplify | flatten | project | reinsert | relax | certify | base V | fallback | D_A mean | D_S | peak MB |"
+        "| mesh | vertices | total s | validate | normalize | simplify | flatten | project | reinsert | relax | certify | base V | fallback | D_A mean | D_S | peak MB | library MB |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for path in meshes {
         let m = match read_mesh(&path, &ReadOptions::default()) {
             Ok(m) => m,
@@ -72,7 +101,11 @@ fn main() {
             triangles = spherize::shapes::subdivide(&mut positions, &triangles);
         }
         let mut best: Option<(f64, spherize::Report)> = None;
+        let mut library = f64::NEG_INFINITY;
+        let mut process = 0f64;
         for _ in 0..repeat.max(1) {
+            process = process.max(peak_memory_mb());
+            let before = reset_peak_mb();
             let t = Instant::now();
             let out = match spherize(
                 &positions,
@@ -87,6 +120,8 @@ fn main() {
                 }
             };
             let wall = t.elapsed().as_secs_f64();
+            library = library.max(peak_memory_mb() - before);
+            drop(out.sphere);
             if best.as_ref().is_none_or(|b| wall < b.0) {
                 best = Some((wall, out.report));
             }
@@ -97,7 +132,7 @@ fn main() {
             |n| n.to_string_lossy().into_owned(),
         );
         println!(
-            "| {name}{} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.4} | {:.6} | {:.0} |",
+            "| {name}{} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.4} | {:.6} | {:.0} | {:.0} |",
             if levels > 0 {
                 format!(" x{levels}")
             } else {
@@ -116,7 +151,8 @@ fn main() {
             r.fallback_collapses,
             r.angle_distortion_mean,
             r.area_distortion,
-            peak_memory_mb(),
+            process.max(peak_memory_mb()),
+            library,
         );
     }
 }
