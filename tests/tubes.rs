@@ -164,60 +164,60 @@ macro_rules! tube_tests {
 }
 
 tube_tests! {
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e2_balanced: small("straight-tube-1e2"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e2_conformal: small("straight-tube-1e2"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e2_authalic: small("straight-tube-1e2"), Authalic;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_small_balanced: small("straight-tube-1e3"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_small_conformal: small("straight-tube-1e3"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_small_authalic: small("straight-tube-1e3"), Authalic;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_small_balanced: small("bent-tube"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_small_conformal: small("bent-tube"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_small_authalic: small("bent-tube"), Authalic;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     helix_small_balanced: small("helix-tube"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     helix_small_conformal: small("helix-tube"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     helix_small_authalic: small("helix-tube"), Authalic;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_small_balanced: small("spiral-tube"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_small_conformal: small("spiral-tube"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_small_authalic: small("spiral-tube"), Authalic;
 
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e4_balanced: large("straight-tube-1e4"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e4_conformal: large("straight-tube-1e4"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e4_authalic: large("straight-tube-1e4"), Authalic;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_balanced: large("straight-tube-1e3"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_conformal: large("straight-tube-1e3"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_authalic: large("straight-tube-1e3"), Authalic;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_balanced: large("bent-tube"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_conformal: large("bent-tube"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_authalic: large("bent-tube"), Authalic;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_balanced: large("spiral-tube"), Balanced;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_conformal: large("spiral-tube"), Conformal;
-    #[ignore = "open gap of issue 10: the optimizer does not yet spread these tubes (crushed slices or DID_NOT_CONVERGE in step 5); run with --ignored"]
+    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_authalic: large("spiral-tube"), Authalic;
 }
 
