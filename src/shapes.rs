@@ -471,6 +471,26 @@ impl Tube {
             ((v - 1) / self.segments).min(self.rings - 1)
         }
     }
+
+    /// The tube cut into `N` slices of equal numbers of rings (a face
+    /// belongs to the slice of the lowest ring it touches; the cap fans to
+    /// the end slices): each slice's share of the input area and of the
+    /// sphere (spherical areas of its faces under `sphere`, over their sum).
+    /// A slice whose sphere share is far below its input share is crushed.
+    pub fn slice_shares<const N: usize>(&self, sphere: &[DVec3]) -> ([f64; N], [f64; N]) {
+        let s = &self.shape;
+        let (mut input, mut image) = ([0.0; N], [0.0; N]);
+        for tri in &s.triangles {
+            let ring = tri.iter().map(|&v| self.ring_of(v)).min().unwrap_or(0) as usize;
+            let slice = (ring * N / self.rings as usize).min(N - 1);
+            let [a, b, c] = tri.map(|v| s.positions[v as usize]);
+            input[slice] += 0.5 * (b - a).cross(c - a).length();
+            let [p, q, r] = tri.map(|v| sphere[v as usize]);
+            image[slice] += crate::visibility::spherical_area(p, q, r);
+        }
+        let (ti, ts): (f64, f64) = (input.iter().sum(), image.iter().sum());
+        (input.map(|x| x / ti), image.map(|x| x / ts))
+    }
 }
 
 /// A closed tube of radius `radius` around `curve`: `rings` circles of

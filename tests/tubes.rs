@@ -55,7 +55,6 @@ use std::time::Instant;
 
 use glam::DVec3;
 use spherize::shapes::{self, Tube};
-use spherize::visibility::spherical_area;
 use spherize::{Energy, Options, Progress, spherize};
 
 const SLICES: usize = 10;
@@ -71,18 +70,7 @@ fn bound(energy: Energy) -> f64 {
 
 /// Each slice's share of the input area and of the sphere.
 fn shares(t: &Tube, sphere: &[DVec3]) -> ([f64; SLICES], [f64; SLICES]) {
-    let s = &t.shape;
-    let (mut input, mut image) = ([0.0; SLICES], [0.0; SLICES]);
-    for tri in &s.triangles {
-        let ring = tri.iter().map(|&v| t.ring_of(v)).min().unwrap() as usize;
-        let slice = ring * SLICES / t.rings as usize;
-        let [a, b, c] = tri.map(|v| s.positions[v as usize]);
-        input[slice] += 0.5 * (b - a).cross(c - a).length();
-        let [p, q, r] = tri.map(|v| sphere[v as usize]);
-        image[slice] += spherical_area(p, q, r);
-    }
-    let (ti, ts): (f64, f64) = (input.iter().sum(), image.iter().sum());
-    (input.map(|x| x / ti), image.map(|x| x / ts))
+    t.slice_shares::<SLICES>(sphere)
 }
 
 fn fmt(v: &[f64]) -> String {

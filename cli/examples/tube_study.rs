@@ -2,14 +2,23 @@
 //! `--large` large_tubes; with `--hard`, the generated hard shapes instead
 //! of the small tubes) with several area weights and prints the status,
 //! the time (total and of the slow stages) and the distortion figures.
-//! A reinsertion time includes a failed first attempt of steps 2 to 5 when
-//! the pipeline retried them (see `pipeline::curvature_method`).
+//! For a tube it also prints how far its most crushed tenth is from its
+//! share: the least ratio of a slice's share of the sphere to its share of
+//! the input area (`Tube::slice_shares`, the criterion of tests/tubes.rs),
+//! and that ratio at both ends. A reinsertion time includes a failed first
+//! attempt of steps 2 to 5 when the pipeline retried them (see
+//! `pipeline::curvature_method`).
 //!
-//!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...]
+//!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...] [--iterations N] [--newton]
+//!
+//! `--iterations N` sets the final phase's iterations (default 4) and
+//! `--newton` makes it take projected Newton steps.
 
 use std::time::Instant;
 
 use spherize::{Options, Progress, metrics, shapes, spherize};
+
+const SLICES: usize = 10;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -21,27 +30,57 @@ fn main() {
     if weights.is_empty() {
         weights = vec![0.0, 0.75, 0.97];
     }
-    let mut list: Vec<shapes::Shape> = if args.iter().any(|a| a == "--hard") {
+    let iterations: Option<u32> = args
+        .windows(2)
+        .find(|w| w[0] == "--iterations")
+        .map(|w| w[1].parse().expect("--iterations N"));
+    let newton = args.iter().any(|a| a == "--newton");
+    let mut list: Vec<(shapes::Shape, Option<shapes::Tube>)> = if args.iter().any(|a| a == "--hard")
+    {
         shapes::hard_shapes()
+            .into_iter()
+            .map(|s| (s, None))
+            .collect()
     } else {
-        shapes::small_tubes().into_iter().map(|t| t.shape).collect()
+        shapes::small_tubes()
+            .into_iter()
+            .map(|t| (t.shape.clone(), Some(t)))
+            .collect()
     };
     if args.iter().any(|a| a == "--large") {
-        list.extend(shapes::large_tubes().into_iter().map(|t| t.shape));
+        list.extend(
+            shapes::large_tubes()
+                .into_iter()
+                .map(|t| (t.shape.clone(), Some(t))),
+        );
     }
-    for s in &list {
+    for (s, tube) in &list {
         for &w in &weights {
-            let opts = Options {
+            let mut opts = Options {
                 area_weight: Some(w),
+                newton,
                 ..Options::default()
             };
+            if let Some(n) = iterations {
+                opts.relax_sweeps = n;
+            }
             let t = Instant::now();
             match spherize(&s.positions, &s.triangles, &opts, &mut Progress::none()) {
                 Ok(out) => {
                     let d = metrics::measure(&s.positions, &out.sphere, &s.triangles);
                     let r = &out.report;
+                    let slices = tube.as_ref().map_or(String::new(), |tube| {
+                        let (input, image) = tube.slice_shares::<SLICES>(&out.sphere);
+                        let ratio: Vec<f64> = (0..SLICES).map(|i| image[i] / input[i]).collect();
+                        let least = ratio.iter().cloned().fold(f64::INFINITY, f64::min);
+                        format!(
+                            " slices: least ratio {least:.3e}, ends {:.3e} / {:.3e}",
+                            ratio[0],
+                            ratio[SLICES - 1]
+                        )
+                    });
                     println!(
-                        "{:<22} V {:>6} w {w:<5} ok {:.2}s log-area std {:.3} D_A {:.3e} \
+                        "{:<22} V {:>6} w {w:<5} ok {:.2}s log-area std {:.3} D_A {:.3e}{slices} \
                          (simplify {:.2}s, projection and fallback {:.2}s, reinsertion {:.2}s, \
                          final phase {:.2}s)",
                         s.name,
