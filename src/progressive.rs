@@ -214,9 +214,9 @@ impl ProgressiveMesh {
         let other = |w: u32| w != removed && w != kept && w != left && w != right;
         if vr.len() * vk.len() <= 256 {
             !vr.iter().any(|&f| {
-                self.tris[f as usize].iter().any(|&w| {
-                    other(w) && vk.iter().any(|&g| self.tris[g as usize].contains(&w))
-                })
+                self.tris[f as usize]
+                    .iter()
+                    .any(|&w| other(w) && vk.iter().any(|&g| self.tris[g as usize].contains(&w)))
             })
         } else {
             // High valences (the coarse levels of long thin parts): kept's

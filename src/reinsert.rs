@@ -502,6 +502,7 @@ fn optimize_level(
         weights,
         iterations,
         false,
+        false,
         threads,
         &mut Progress::none(),
         None,

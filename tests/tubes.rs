@@ -329,3 +329,24 @@ fn criterion_separates_spread_from_crushed() {
         "crushed map: {worst}"
     );
 }
+
+/// The final phase's convergence test is not fooled by a few nearly
+/// degenerate faces: on the crushed map of the small 10^3 straight tube
+/// they hold nearly all of the energy (terms up to 1e295), and a test on
+/// the total alone stopped the phase after 2 of 12 iterations while the
+/// rest of the mesh was still improving; the capped energy sees it.
+#[test]
+fn final_phase_runs_on_past_crushed_faces() {
+    let t = small("straight-tube-1e3");
+    let s = &t.shape;
+    let opts = Options {
+        relax_sweeps: 12,
+        ..Options::default()
+    };
+    let out = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none()).unwrap();
+    assert!(
+        out.report.optimize_iterations > 2,
+        "the final phase stopped after {} iterations",
+        out.report.optimize_iterations
+    );
+}

@@ -50,6 +50,21 @@ pub fn sum(x: &[f64]) -> f64 {
         .sum()
 }
 
+/// The sum of `x[i]` capped at `cap * weight[i]`, as [`sum`].
+pub fn capped_sum(x: &[f64], weight: impl Fn(usize) -> f64 + Sync, cap: f64) -> f64 {
+    x.par_chunks(CHUNK)
+        .enumerate()
+        .map(|(c, xs)| {
+            xs.iter()
+                .enumerate()
+                .map(|(i, &e)| e.min(cap * weight(c * CHUNK + i)))
+                .sum::<f64>()
+        })
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum()
+}
+
 /// The dot product of two fields, as [`sum`].
 pub fn dot<V: Field>(a: &[V], b: &[V]) -> f64 {
     a.par_chunks(CHUNK)

@@ -106,22 +106,23 @@ impl Global {
     /// face of `tris` positive, exact); on return it holds one again, with
     /// a lower energy when the step was taken. Returns whether it was,
     /// and the energy before the step (infinite if a face is positive by
-    /// the exact test only).
+    /// the exact test only) in full and capped ([`Energies`]).
     pub fn step(
         &mut self,
         mesh: &FixedMesh,
         sphere: &mut [DVec3],
         refs: &[FaceRef],
         w: Weights,
-    ) -> (bool, f64) {
+    ) -> (bool, Energies) {
         let tris = mesh.tris();
         let pos: &[DVec3] = sphere;
         let e0 = face_gradients(tris, pos, refs, w, &mut self.fe, &mut self.fg);
         if !e0.is_finite() {
             // A face positive by the exact test but not in floating
             // point: no gradient step can be trusted around it.
-            return (false, f64::INFINITY);
+            return (false, Energies::INFINITE);
         }
+        let e0 = Energies::of(e0, &self.fe, refs);
         tangent_gradient(mesh, pos, &self.fg, &mut self.g);
         self.solve();
         // The direction: -X, tangent at each vertex.
@@ -146,7 +147,7 @@ impl Global {
             sphere,
             &self.p,
             t,
-            |e, t| e <= e0 + 1e-4 * t * slope,
+            |e, t| e <= e0.total + 1e-4 * t * slope,
             refs,
             w,
             &mut trial,
@@ -162,6 +163,38 @@ impl Global {
                 self.t_last = t * 0.5f64.powi(HALVINGS as i32 + 1);
                 (false, e0)
             }
+        }
+    }
+}
+
+/// A face's energy per unit of its reference area counts at most this
+/// much in [`Energies::capped`].
+const CAP: f64 = 1e3;
+
+/// The energy of a mesh before a global step: `total`, the sum of the
+/// faces' energies, and `capped`, the same sum with each face's term per
+/// unit of its reference area capped at [`CAP`]. A few nearly degenerate
+/// faces can hold nearly all of the total (1e295 on a crushed tube), and
+/// then the rest of the mesh can improve a lot without changing the total
+/// visibly: the convergence test of [`super::optimize_embedding`] looks at
+/// both.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energies {
+    pub total: f64,
+    pub capped: f64,
+}
+
+impl Energies {
+    pub const INFINITE: Energies = Energies {
+        total: f64::INFINITY,
+        capped: f64::INFINITY,
+    };
+
+    /// From the total and the faces' energies `fe`.
+    pub(super) fn of(total: f64, fe: &[f64], refs: &[FaceRef]) -> Energies {
+        Energies {
+            total,
+            capped: super::cg::capped_sum(fe, |f| refs[f].share, CAP),
         }
     }
 }

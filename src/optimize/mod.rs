@@ -343,7 +343,8 @@ const TOLERANCE: f64 = 1e-4;
 /// The engine of every phase: `iterations` times, a global step of all
 /// vertices (a projected Newton step with `newton`, [`newton`]; otherwise
 /// the preconditioned gradient step of [`global`]), then a local sweep of
-/// every vertex. `sphere` holds a valid embedding of `tris` (every face
+/// every vertex, until `iterations` or convergence (`capped_stop`: see the
+/// test below). `sphere` holds a valid embedding of `tris` (every face
 /// positive); `refs` has one entry per face. Every accepted step keeps
 /// every face positive (exact check).
 pub fn optimize_embedding(
@@ -353,6 +354,7 @@ pub fn optimize_embedding(
     w: Weights,
     iterations: u32,
     newton: bool,
+    capped_stop: bool,
     threads: &Threads,
     progress: &mut Progress,
     stage: Option<Stage>,
@@ -373,7 +375,7 @@ pub fn optimize_embedding(
         GlobalStep::Gradient(Box::new(global::Global::new(mesh)))
     };
     let mut moved = Vec::new();
-    let mut last = f64::INFINITY;
+    let mut last = global::Energies::INFINITE;
     for it in 0..iterations {
         if let Some(stage) = stage {
             progress.report(stage, it as f64 / iterations as f64)?;
@@ -384,8 +386,14 @@ pub fn optimize_embedding(
             GlobalStep::Gradient(gl) => threads.run(|| gl.step(mesh, sphere, refs, w)),
         };
         stats.global_steps += stepped as u64;
-        // Converged: the last iteration gained less than TOLERANCE of the energy.
-        if last - e < TOLERANCE * e {
+        // Converged: the last iteration gained less than TOLERANCE of the
+        // energy, and with `capped_stop` also of the energy with each
+        // face's term capped (see global::Energies: a few nearly degenerate
+        // faces must not hide the progress of the rest). The levels of
+        // step 5 stop on the total alone: measured with tube_study, the
+        // capped test there made the small 10^3 straight tube refused.
+        let capped_done = !capped_stop || last.capped - e.capped < TOLERANCE * e.capped;
+        if last.total - e.total < TOLERANCE * e.total && capped_done {
             break;
         }
         last = e;
@@ -425,6 +433,7 @@ pub fn optimize(
         w,
         opts.iterations,
         opts.newton,
+        true,
         threads,
         progress,
         Some(Stage::Relax),

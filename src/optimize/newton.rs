@@ -37,7 +37,7 @@ use rayon::prelude::*;
 
 use super::cg::{self, Buffers, dot, sum};
 use super::energy::{FaceRef, Weights, face_gradient};
-use super::global::{face_gradients, max_step, search, tangent_gradient};
+use super::global::{Energies, face_gradients, max_step, search, tangent_gradient};
 use super::{FixedMesh, Topology, corner_of};
 use crate::adjacency::Neighbours;
 
@@ -430,7 +430,7 @@ impl Newton {
         sphere: &mut [DVec3],
         refs: &[FaceRef],
         w: Weights,
-    ) -> (bool, f64) {
+    ) -> (bool, Energies) {
         let tris = mesh.tris();
         let pos: &[DVec3] = sphere;
         self.basis
@@ -439,8 +439,9 @@ impl Newton {
             .for_each(|(b, &p)| *b = tangent_basis(p));
         let e0 = face_gradients(tris, pos, refs, w, &mut self.fe, &mut self.fg);
         if !e0.is_finite() {
-            return (false, f64::INFINITY);
+            return (false, Energies::INFINITE);
         }
+        let e0 = Energies::of(e0, &self.fe, refs);
         let (basis, fg) = (&self.basis, &self.fg);
         self.hess
             .par_iter_mut()
@@ -508,7 +509,7 @@ impl Newton {
             sphere,
             &self.dir,
             t,
-            |e, t| e <= e0 + 1e-4 * t * slope,
+            |e, t| e <= e0.total + 1e-4 * t * slope,
             refs,
             w,
             &mut self.trial,
