@@ -190,11 +190,12 @@ mod tests {
     #[test]
     fn a_double_covering_is_refused() {
         // The octahedron's band of four faces around each pole, wound twice:
-        // the poles and 8 equator points at 45 degree steps, each face
+        // the poles and 8 equator points at 90 degree steps, going round
+        // twice (the second round 1e-3 radians further on), each face
         // spanning 90 degrees, so the 16 faces cover the sphere twice.
         let mut p = vec![DVec3::Z, -DVec3::Z];
         for i in 0..8 {
-            let a = i as f64 * std::f64::consts::FRAC_PI_2 * 1.0;
+            let a = i as f64 * std::f64::consts::FRAC_PI_2;
             let a = a + if i >= 4 { 1e-3 } else { 0.0 };
             p.push(DVec3::new(a.cos(), a.sin(), 0.0));
         }

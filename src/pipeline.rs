@@ -20,8 +20,7 @@ use glam::DVec3;
 
 use crate::baselines;
 use crate::certify::certify;
-use crate::error::Status;
-use crate::error::{MemoryEstimate, Result, probe_memory};
+use crate::error::{MemoryEstimate, Result, Status, probe_memory};
 use crate::flatten::{FlattenOptions, flatten};
 use crate::mesh::{Mesh, ValidateOptions};
 use crate::metrics;
@@ -419,7 +418,7 @@ fn coarse_to_fine(
     )?;
     report.splits = stats.splits;
     report.optimize_levels = stats.levels;
-    report.area_weight = opts.effective_area_weight();
+    report.area_weight = w;
     report.time_reinsert = t.elapsed().as_secs_f64();
     debug_assert_eq!(pm.collapses().len(), 0);
     Ok(positions)

@@ -124,8 +124,9 @@ pub struct ReinsertOptions {
     /// The least area weight of the levels below `coarse_below` vertices
     /// (0: `area_weight` there too).
     pub coarse_area_weight: f64,
-    /// A level below `coarse_below` vertices runs extra iterations for up
-    /// to `coarse_work` vertex visits, at most `coarse_iterations` in all.
+    /// A level runs extra iterations for up to `coarse_work` vertex visits
+    /// (so only levels of fewer than `coarse_work` vertices get any), at
+    /// most `coarse_iterations` in all ([`optimize_level`]).
     pub coarse_work: usize,
     pub coarse_iterations: u32,
     /// Reference angles below this (degrees) are regularized at the levels.
@@ -179,8 +180,9 @@ impl ReinsertOptions {
     /// The options of the pipeline's second attempt at step 5, after a
     /// split could not be placed ([`crate::pipeline`]), for a map of area
     /// weight `w`: the coarse levels weigh area at least
-    /// [`retry_coarse_area_weight`] and may run twice the iterations (for
-    /// up to 8000 vertex visits, at most 40). Area spread while the mesh is
+    /// [`retry_coarse_area_weight`], and the levels of fewer than 8000
+    /// vertices may run twice the iterations (for up to 8000 vertex visits,
+    /// at most 40). Area spread while the mesh is
     /// coarse leaves room for the splits of long thin parts, which the
     /// coarse levels otherwise crush.
     ///
