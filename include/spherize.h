@@ -817,7 +817,8 @@ spherize_status spherize_simplify(const double *positions,
  * `SPHERIZE_FLAG_IGNORE_UNREFERENCED` (same statuses otherwise). `sphere` holds one point
  * per vertex, `sphere_stride` bytes apart (0: packed), all finite; they need not be unit
  * vectors nor a valid map (flipped and degenerate faces are counted, not refused).
- * `out_distortion` is required; nothing is written on failure.
+ * `out_distortion` is required; nothing is written on failure. The measurement runs on
+ * one thread per core (started for the call); its figures do not depend on the count.
  *
  * # Safety
  * Pointers must be NULL or point to the documented number of elements.

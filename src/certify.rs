@@ -15,10 +15,11 @@
 //! check, or an invalid one pass it.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
 use crate::predicates::orient_origin;
-use crate::visibility::covering_degree;
+use crate::visibility::spherical_area;
 
 /// Largest accepted | |p| - 1 |.
 pub const UNIT_TOLERANCE: f64 = 1e-12;
@@ -44,35 +45,67 @@ impl Certificate {
     }
 }
 
+/// Faces (or vertices) per chunk of the certificate's parallel loops: the
+/// chunks' results are combined in order, so the certificate does not
+/// depend on the number of threads.
+const CHUNK: usize = 4096;
+
 /// Checks `sphere` (one point per vertex) against outward-wound `tris`.
-/// Vertices used by no face are not checked for being on the sphere unless listed in tris.
+/// Vertices used by no face are not checked for being on the sphere unless
+/// listed in tris. Its loops run on the current thread pool (all cores when
+/// called outside one).
 pub fn check(sphere: &[DVec3], tris: &[[u32; 3]]) -> Certificate {
     let mut c = Certificate::default();
+    // Per chunk: its flipped and degenerate faces and its spherical area.
+    let parts: Vec<(Vec<u32>, Vec<u32>, f64)> = tris
+        .par_chunks(CHUNK)
+        .enumerate()
+        .map(|(i, chunk)| {
+            let (mut flipped, mut degenerate, mut area) = (Vec::new(), Vec::new(), 0.0);
+            for (j, t) in chunk.iter().enumerate() {
+                let f = (i * CHUNK + j) as u32;
+                let [a, b, d] = t.map(|v| sphere[v as usize]);
+                match orient_origin(a, b, d) {
+                    1 => {}
+                    0 => degenerate.push(f),
+                    _ => flipped.push(f),
+                }
+                area += spherical_area(a, b, d);
+            }
+            (flipped, degenerate, area)
+        })
+        .collect();
+    let mut total = 0.0;
+    for (flipped, degenerate, area) in parts {
+        c.flipped.extend(flipped);
+        c.degenerate.extend(degenerate);
+        total += area;
+    }
     let mut used = vec![false; sphere.len()];
-    for (f, t) in tris.iter().enumerate() {
-        let [a, b, d] = t.map(|v| sphere[v as usize]);
+    for t in tris {
         for &v in t {
             used[v as usize] = true;
         }
-        match orient_origin(a, b, d) {
-            1 => {}
-            0 => c.degenerate.push(f as u32),
-            _ => c.flipped.push(f as u32),
-        }
     }
-    for (v, p) in sphere.iter().enumerate() {
-        let e = (p.length() - 1.0).abs();
-        if used[v] && !(e <= UNIT_TOLERANCE) {
-            c.off_sphere.push(v as u32);
-        }
-    }
-    let (degree, total) = covering_degree(sphere, tris);
+    c.off_sphere = sphere
+        .par_chunks(CHUNK)
+        .zip(used.par_chunks(CHUNK))
+        .enumerate()
+        .flat_map_iter(|(i, (points, used))| {
+            points
+                .iter()
+                .zip(used)
+                .enumerate()
+                .filter(|&(_, (p, &u))| u && !((p.length() - 1.0).abs() <= UNIT_TOLERANCE))
+                .map(move |(j, _)| (i * CHUNK + j) as u32)
+        })
+        .collect();
     c.area_sum = total;
     c.degree = if c.flipped.is_empty() && c.degenerate.is_empty() {
         // No generic point among the candidates: 0, which fails the check.
         exact_degree(sphere, tris).unwrap_or(0)
     } else {
-        degree
+        (total / (4.0 * std::f64::consts::PI)).round() as i64
     };
     c
 }
@@ -105,23 +138,26 @@ pub fn exact_degree(sphere: &[DVec3], tris: &[[u32; 3]]) -> Option<i64> {
         if !p.is_finite() || p == DVec3::ZERO {
             continue;
         }
-        let mut count = 0;
-        for t in tris {
-            let [a, b, c] = t.map(|v| sphere[v as usize]);
-            let mut inside = true;
-            for (u, w) in [(a, b), (b, c), (c, a)] {
-                match orient_origin(u, w, p) {
-                    1 => {}
-                    0 => continue 'candidates,
-                    _ => {
-                        inside = false;
-                        break;
+        // Per face: Some(whether it holds p), None when p is on one of its
+        // edges' great circles.
+        let count = tris
+            .par_iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| sphere[v as usize]);
+                for (u, w) in [(a, b), (b, c), (c, a)] {
+                    match orient_origin(u, w, p) {
+                        1 => {}
+                        0 => return None,
+                        _ => return Some(0),
                     }
                 }
-            }
-            count += inside as i64;
+                Some(1)
+            })
+            .try_reduce(|| 0i64, |x, y| Some(x + y));
+        match count {
+            Some(count) => return Some(count),
+            None => continue 'candidates,
         }
-        return Some(count);
     }
     None
 }
@@ -175,7 +211,7 @@ pub fn certify(sphere: &[DVec3], tris: &[[u32; 3]]) -> Result<Certificate> {
 mod tests {
     use super::*;
     use crate::shapes::icosphere;
-    use crate::visibility::spherical_area;
+    use crate::visibility::{covering_degree, spherical_area};
 
     #[test]
     fn a_valid_icosphere_has_degree_one() {

@@ -1097,7 +1097,8 @@ pub unsafe extern "C" fn spherize_simplify(
 /// `SPHERIZE_FLAG_IGNORE_UNREFERENCED` (same statuses otherwise). `sphere` holds one point
 /// per vertex, `sphere_stride` bytes apart (0: packed), all finite; they need not be unit
 /// vectors nor a valid map (flipped and degenerate faces are counted, not refused).
-/// `out_distortion` is required; nothing is written on failure.
+/// `out_distortion` is required; nothing is written on failure. The measurement runs on
+/// one thread per core (started for the call); its figures do not depend on the count.
 ///
 /// # Safety
 /// Pointers must be NULL or point to the documented number of elements.
@@ -1138,7 +1139,11 @@ pub unsafe extern "C" fn spherize_measure(
                 }
             }
         }
-        let d = metrics::try_measure(mesh.positions(), &sphere, mesh.triangles())?;
+        // On a pool of one thread per core, started for the call (not rayon's
+        // global pool, whose threads would outlive it in the caller's process).
+        let threads = crate::optimize::Threads::new(0)?;
+        let d =
+            threads.run(|| metrics::try_measure(mesh.positions(), &sphere, mesh.triangles()))?;
         unsafe { write_distortion(out_distortion, size, &d) };
         Ok(())
     })

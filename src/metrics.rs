@@ -42,6 +42,7 @@
 //!   `stretch_efficiency` when a total area (original or sphere) is zero.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
 use crate::predicates::orient_origin;
@@ -281,106 +282,211 @@ fn unit_scaled(points: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
         .collect()
 }
 
+/// Faces per chunk of the measurement: each chunk is summed on its own and
+/// the chunks are combined in order, so the figures do not depend on the
+/// number of threads.
+const CHUNK: usize = 4096;
+
+/// A running mean and sum of squared deviations (Welford), combinable
+/// (Chan et al.'s pairwise update).
+#[derive(Clone, Copy, Default)]
+struct Moments {
+    n: f64,
+    mean: f64,
+    m2: f64,
+}
+
+impl Moments {
+    fn push(&mut self, x: f64) {
+        self.n += 1.0;
+        let delta = x - self.mean;
+        self.mean += delta / self.n;
+        self.m2 += delta * (x - self.mean);
+    }
+
+    fn merge(self, o: Moments) -> Moments {
+        if o.n == 0.0 {
+            return self;
+        }
+        if self.n == 0.0 {
+            return o;
+        }
+        let n = self.n + o.n;
+        let delta = o.mean - self.mean;
+        Moments {
+            n,
+            mean: self.mean + delta * (o.n / n),
+            m2: self.m2 + o.m2 + delta * delta * (self.n * o.n / n),
+        }
+    }
+
+    /// The population standard deviation.
+    fn std(&self) -> f64 {
+        (self.m2 / self.n).max(0.0).sqrt()
+    }
+}
+
+/// The sums of [`measure_unchecked`] over a run of faces.
+#[derive(Clone, Copy, Default)]
+struct Sums {
+    flipped: u64,
+    degenerate: u64,
+    spherical_total: f64,
+    area: f64,
+    measurable: u64,
+    angle_sum: f64,
+    angle_err: f64,
+    weight_sum: f64,
+    conformal_weighted: f64,
+    conformal_max: f64,
+    /// Over log area ratios and over area ratios.
+    log_ratio: Moments,
+    ratio: Moments,
+    /// Sum of A_M * L2(f)^2, and both areas, over measurable faces.
+    stretch_weighted: f64,
+    stretch_m: f64,
+    stretch_s: f64,
+}
+
+impl Sums {
+    fn merge(self, o: Sums) -> Sums {
+        Sums {
+            flipped: self.flipped + o.flipped,
+            degenerate: self.degenerate + o.degenerate,
+            spherical_total: self.spherical_total + o.spherical_total,
+            area: self.area + o.area,
+            measurable: self.measurable + o.measurable,
+            angle_sum: self.angle_sum + o.angle_sum,
+            angle_err: self.angle_err + o.angle_err,
+            weight_sum: self.weight_sum + o.weight_sum,
+            conformal_weighted: self.conformal_weighted + o.conformal_weighted,
+            conformal_max: self.conformal_max.max(o.conformal_max),
+            log_ratio: self.log_ratio.merge(o.log_ratio),
+            ratio: self.ratio.merge(o.ratio),
+            stretch_weighted: self.stretch_weighted + o.stretch_weighted,
+            stretch_m: self.stretch_m + o.stretch_m,
+            stretch_s: self.stretch_s + o.stretch_s,
+        }
+    }
+}
+
+/// Each face's area on the input (`original`) and on the sphere mesh.
+fn face_areas(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> Vec<(f64, f64)> {
+    tris.par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| original[v as usize]);
+            let [p, q, r] = t.map(|v| sphere[v as usize]);
+            (area(a, b, c), area(p, q, r))
+        })
+        .collect()
+}
+
+/// The sums over the faces `tris` (one chunk): `areas` are their areas, `s`
+/// the input's orientation and `totals` the total areas (None when one is
+/// not positive and finite; then the area figures are not summed).
+fn chunk_sums(
+    original: &[DVec3],
+    sphere: &[DVec3],
+    tris: &[[u32; 3]],
+    areas: &[(f64, f64)],
+    s: i32,
+    totals: Option<(f64, f64)>,
+) -> Sums {
+    let mut sums = Sums::default();
+    for (t, &(area_m, area_s)) in tris.iter().zip(areas) {
+        let [a, b, c] = t.map(|v| original[v as usize]);
+        let [p, q, r] = t.map(|v| sphere[v as usize]);
+
+        match orient_origin(p, q, r) * s {
+            0 => sums.degenerate += 1,
+            x if x < 0 => sums.flipped += 1,
+            _ => {}
+        }
+        if p != DVec3::ZERO && q != DVec3::ZERO && r != DVec3::ZERO {
+            sums.spherical_total += spherical_area(p.normalize(), q.normalize(), r.normalize());
+        }
+        if let Some((total_m, total_s)) = totals {
+            let e = area_m / total_m - area_s / total_s;
+            sums.area += e * e;
+        }
+
+        let am = angles(a, b, c);
+        let as_ = angles(p, q, r);
+        if !(area_m > 0.0 && area_s > 0.0) || am.iter().chain(as_.iter()).any(|&x| !(x > 0.0)) {
+            continue;
+        }
+        let Some(k) = conformal_distortion(a, b, c, p, q, r) else {
+            continue;
+        };
+        sums.measurable += 1;
+        for i in 0..3 {
+            let rel = (am[i] - as_[i]) / as_[i];
+            sums.angle_sum += rel * rel;
+            sums.angle_err += (am[i] - as_[i]).abs();
+        }
+        sums.weight_sum += area_m;
+        sums.conformal_weighted += area_m * k;
+        sums.conformal_max = sums.conformal_max.max(k);
+        sums.stretch_weighted += area_m * stretch_squared(a, b, c, p, q, r);
+        sums.stretch_m += area_m;
+        sums.stretch_s += area_s;
+        if let Some((total_m, total_s)) = totals {
+            let ratio = (area_s / total_s) / (area_m / total_m);
+            sums.log_ratio.push(ratio.ln());
+            sums.ratio.push(ratio);
+        }
+    }
+    sums
+}
+
+/// The measurement proper. Its loops run on the current thread pool (all
+/// cores when called outside one), in chunks of [`CHUNK`] faces combined in
+/// order: the same figures for any number of threads.
 fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> Distortion {
     let original = &unit_scaled(original, tris)[..];
     let sphere = &unit_scaled(sphere, tris)[..];
     let s = orientation(original, tris);
     let mut d = Distortion::default();
 
-    let area_m: Vec<f64> = tris
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| original[v as usize]);
-            area(a, b, c)
-        })
-        .collect();
-    let area_s: Vec<f64> = tris
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| sphere[v as usize]);
-            area(a, b, c)
-        })
-        .collect();
-    let total_m: f64 = area_m.iter().sum();
-    let total_s: f64 = area_s.iter().sum();
-    let totals_ok = total_m > 0.0 && total_s > 0.0 && total_m.is_finite() && total_s.is_finite();
+    let areas = face_areas(original, sphere, tris);
+    let chunk_total = |pick: fn(&(f64, f64)) -> f64| -> f64 {
+        areas
+            .par_chunks(CHUNK)
+            .map(|c| c.iter().map(pick).sum::<f64>())
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    };
+    let (total_m, total_s) = (chunk_total(|a| a.0), chunk_total(|a| a.1));
+    let totals = (total_m > 0.0 && total_s > 0.0 && total_m.is_finite() && total_s.is_finite())
+        .then_some((total_m, total_s));
+    let sums = tris
+        .par_chunks(CHUNK)
+        .zip(areas.par_chunks(CHUNK))
+        .map(|(t, a)| chunk_sums(original, sphere, t, a, s, totals))
+        .collect::<Vec<Sums>>()
+        .into_iter()
+        .fold(Sums::default(), Sums::merge);
 
-    let mut spherical_total = 0.0;
-    let mut measurable = 0u64;
-    let mut weight_sum = 0.0;
-    let mut conformal_weighted = 0.0;
-    let mut conformal_max: f64 = 0.0;
-    let mut angle_err = 0.0;
-    // Welford over log area ratios and over area ratios.
-    let (mut lm, mut l2) = (0.0f64, 0.0f64);
-    let (mut rm, mut r2) = (0.0f64, 0.0f64);
-    // Stretch: sum of A_M * L2(f)^2, and both areas, over measurable faces.
-    let (mut stretch_weighted, mut stretch_m, mut stretch_s) = (0.0f64, 0.0f64, 0.0f64);
-    let mut area_sum = 0.0;
-
-    for (f, t) in tris.iter().enumerate() {
-        let [a, b, c] = t.map(|v| original[v as usize]);
-        let [p, q, r] = t.map(|v| sphere[v as usize]);
-
-        match orient_origin(p, q, r) * s {
-            0 => d.degenerate += 1,
-            x if x < 0 => d.flipped += 1,
-            _ => {}
-        }
-        if p != DVec3::ZERO && q != DVec3::ZERO && r != DVec3::ZERO {
-            spherical_total += spherical_area(p.normalize(), q.normalize(), r.normalize());
-        }
-        if totals_ok {
-            let e = area_m[f] / total_m - area_s[f] / total_s;
-            area_sum += e * e;
-        }
-
-        let am = angles(a, b, c);
-        let as_ = angles(p, q, r);
-        if !(area_m[f] > 0.0 && area_s[f] > 0.0) || am.iter().chain(as_.iter()).any(|&x| !(x > 0.0))
-        {
-            continue;
-        }
-        let Some(k) = conformal_distortion(a, b, c, p, q, r) else {
-            continue;
-        };
-        measurable += 1;
-        for i in 0..3 {
-            let rel = (am[i] - as_[i]) / as_[i];
-            d.angle_sum += rel * rel;
-            angle_err += (am[i] - as_[i]).abs();
-        }
-        weight_sum += area_m[f];
-        conformal_weighted += area_m[f] * k;
-        conformal_max = conformal_max.max(k);
-        stretch_weighted += area_m[f] * stretch_squared(a, b, c, p, q, r);
-        stretch_m += area_m[f];
-        stretch_s += area_s[f];
-        if totals_ok {
-            let ratio = (area_s[f] / total_s) / (area_m[f] / total_m);
-            let x = ratio.ln();
-            let delta = x - lm;
-            lm += delta / measurable as f64;
-            l2 += delta * (x - lm);
-            let delta = ratio - rm;
-            rm += delta / measurable as f64;
-            r2 += delta * (ratio - rm);
-        }
-    }
-
-    d.covering_degree = (s as f64 * spherical_total / (4.0 * std::f64::consts::PI)).round() as i64;
+    d.flipped = sums.flipped;
+    d.degenerate = sums.degenerate;
+    d.angle_sum = sums.angle_sum;
+    d.covering_degree =
+        (s as f64 * sums.spherical_total / (4.0 * std::f64::consts::PI)).round() as i64;
+    let measurable = sums.measurable;
     let m = measurable as f64;
     let nan_if_empty = |x: f64| if measurable > 0 { x } else { f64::NAN };
     d.angle_mean = nan_if_empty(d.angle_sum / (3.0 * m));
-    d.angle_error_mean_deg = nan_if_empty((angle_err / (3.0 * m)).to_degrees());
-    d.conformal_mean = nan_if_empty(conformal_weighted / weight_sum);
-    d.conformal_max = nan_if_empty(conformal_max);
-    if totals_ok {
-        d.area = area_sum;
-        d.log_area_mean = nan_if_empty(lm);
-        d.log_area_std = nan_if_empty((l2 / m).max(0.0).sqrt());
-        d.area_ratio_std = nan_if_empty((r2 / m).max(0.0).sqrt());
-        let l2_squared = (stretch_weighted / stretch_m) * (stretch_s / stretch_m);
+    d.angle_error_mean_deg = nan_if_empty((sums.angle_err / (3.0 * m)).to_degrees());
+    d.conformal_mean = nan_if_empty(sums.conformal_weighted / sums.weight_sum);
+    d.conformal_max = nan_if_empty(sums.conformal_max);
+    if totals.is_some() {
+        d.area = sums.area;
+        d.log_area_mean = nan_if_empty(sums.log_ratio.mean);
+        d.log_area_std = nan_if_empty(sums.log_ratio.std());
+        d.area_ratio_std = nan_if_empty(sums.ratio.std());
+        let l2_squared =
+            (sums.stretch_weighted / sums.stretch_m) * (sums.stretch_s / sums.stretch_m);
         d.stretch_efficiency = nan_if_empty((1.0 / l2_squared).min(1.0));
     } else {
         d.area = f64::NAN;
@@ -788,5 +894,34 @@ mod tests {
         let e = try_measure(&p, &q, &t).unwrap_err();
         assert_eq!(e.status, Status::NonFiniteCoordinate);
         assert!(e.message.contains("vertex 3"), "{}", e.message);
+    }
+
+    /// The parallel loops sum in fixed chunks: the same figures, bit for
+    /// bit, on 1 and 3 threads, with faces flipped in several chunks.
+    #[test]
+    fn figures_do_not_depend_on_the_thread_count() {
+        let s = shapes::twisted_starfish(5);
+        assert!(s.triangles.len() > 4 * CHUNK);
+        let radial: Vec<DVec3> = s.positions.iter().map(|p| p.normalize()).collect();
+        let run = |n: u32| {
+            crate::optimize::Threads::new(n).unwrap().run(|| {
+                (
+                    measure(&s.positions, &radial, &s.triangles),
+                    crate::certify::check(&radial, &s.triangles),
+                )
+            })
+        };
+        let (d1, c1) = run(1);
+        let (d3, c3) = run(3);
+        assert!(
+            d1.flipped > 0 && c1.flipped.len() as u64 == d1.flipped,
+            "{d1:?}"
+        );
+        let mut chunks: Vec<usize> = c1.flipped.iter().map(|&f| f as usize / CHUNK).collect();
+        chunks.dedup();
+        assert!(chunks.len() >= 2, "flipped faces in chunks {chunks:?}");
+        assert!(c1.flipped.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(format!("{d1:?}"), format!("{d3:?}"));
+        assert_eq!(c1, c3);
     }
 }

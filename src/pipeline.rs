@@ -82,6 +82,7 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
         "mapping",
     )?;
     let start = Instant::now();
+    let threads = Threads::new(opts.threads)?;
     let mut report = Report {
         input_vertices: mesh.vertex_count() as u64,
         input_faces: mesh.face_count() as u64,
@@ -103,9 +104,16 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
     report.time_normalize = t.elapsed().as_secs_f64();
 
     let mut sphere = match opts.method {
-        Method::Curvature => {
-            curvature_method(mesh, &normalized, &tris, &pose, opts, progress, &mut report)?
-        }
+        Method::Curvature => curvature_method(
+            mesh,
+            &normalized,
+            &tris,
+            &pose,
+            opts,
+            &threads,
+            progress,
+            &mut report,
+        )?,
         Method::Alexa => {
             progress.report(Stage::Baseline, 0.0)?;
             baselines::alexa::alexa(&normalized, &tris, opts, progress)?
@@ -127,8 +135,10 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
 
     let t = Instant::now();
     progress.report(Stage::Certify, 0.0)?;
-    certify(&sphere, &tris)?;
-    let d = metrics::try_measure(mesh.positions(), &sphere, mesh.triangles())?;
+    let d = threads.run(|| {
+        certify(&sphere, &tris)?;
+        metrics::try_measure(mesh.positions(), &sphere, mesh.triangles())
+    })?;
     report.set_distortion(&d);
     report.time_certify = t.elapsed().as_secs_f64();
     progress.report(Stage::Certify, 1.0)?;
@@ -232,26 +242,27 @@ fn simplify_normalized(
 /// freed before the second starts. The progress callback sees the stages
 /// of the second attempt after those of the first; the report is the
 /// second attempt's, its reinsertion time including the first attempt.
+#[allow(clippy::too_many_arguments)]
 fn curvature_method(
     mesh: &Mesh,
     normalized: &[DVec3],
     tris: &[[u32; 3]],
     pose: &Pose,
     opts: &Options,
+    threads: &Threads,
     progress: &mut Progress,
     report: &mut Report,
 ) -> Result<Vec<DVec3>> {
-    let threads = Threads::new(opts.threads)?;
     let start = report.clone();
     let t = Instant::now();
     let mut positions = match coarse_to_fine(
-        mesh, normalized, tris, pose, opts, false, &threads, progress, report,
+        mesh, normalized, tris, pose, opts, false, threads, progress, report,
     ) {
         Err(e) if e.status == Status::DidNotConverge => {
             let first = t.elapsed().as_secs_f64();
             *report = start;
             let positions = coarse_to_fine(
-                mesh, normalized, tris, pose, opts, true, &threads, progress, report,
+                mesh, normalized, tris, pose, opts, true, threads, progress, report,
             )
             .map_err(|mut e2| {
                 e2.message = format!(
@@ -282,7 +293,7 @@ fn curvature_method(
             newton: opts.newton,
             ..OptimizeOptions::default()
         },
-        &threads,
+        threads,
         progress,
     )?;
     report.relax_moves = ostats.moves;

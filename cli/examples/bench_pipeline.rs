@@ -1,12 +1,13 @@
 //! Benchmark of the default method, end to end, with the time of every stage
 //! and the peak memory of the process, so that the slow stage is plain.
 //!
-//!     cargo run --release -p spherize-cli --example bench_pipeline -- [MESH ...] [--subdivide N] [--repeat R]
+//!     cargo run --release -p spherize-cli --example bench_pipeline -- [MESH ...] [--subdivide N] [--repeat R] [--threads T]
 //!
 //! Without a mesh it runs ../shared/meshes/nefertiti.obj (49,971 vertices).
 //! `--subdivide N` refines every mesh N times by 1-to-4 midpoint subdivision
 //! before mapping (nefertiti twice: 799,506 vertices). Each mesh is mapped
-//! `--repeat` times (default 3) and the fastest run is printed. Peak memory is
+//! `--repeat` times (default 3) and the fastest run is printed. `--threads T`
+//! is `Options::threads` (default 0: one per core). Peak memory is
 //! the process's high-water mark (VmHWM), which includes reading the file;
 //! run one mesh per process to attribute it. "library MB" is the library's
 //! own peak: the high-water mark of resident memory during the call
@@ -59,6 +60,7 @@ fn main() {
     let mut meshes = Vec::new();
     let mut levels = 0;
     let mut repeat = 3;
+    let mut threads = 0;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -73,6 +75,12 @@ fn main() {
                     .next()
                     .and_then(|s| s.parse().ok())
                     .expect("--repeat R")
+            }
+            "--threads" => {
+                threads = args
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .expect("--threads T")
             }
             _ => meshes.push(PathBuf::from(a)),
         }
@@ -110,7 +118,10 @@ fn main() {
             let out = match spherize(
                 &positions,
                 &triangles,
-                &Options::default(),
+                &Options {
+                    threads,
+                    ..Options::default()
+                },
                 &mut Progress::none(),
             ) {
                 Ok(o) => o,

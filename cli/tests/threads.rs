@@ -54,7 +54,11 @@ fn any_thread_count_writes_the_same_sphere() {
                     "stretch_efficiency",
                     "angle_distortion_sum",
                     "area_distortion",
+                    "log_area_std",
+                    "area_ratio_std",
+                    "angle_distortion_mean",
                 ] {
+                    assert!(rep[key].is_number(), "{what}: {key} is missing");
                     assert_eq!(rep[key], rep1[key], "{what}: {key}");
                 }
             }
