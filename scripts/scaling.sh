@@ -25,6 +25,8 @@ while (($#)); do
     esac
 done
 cd "$ROOT"
+# The revision measured: the tree as built here (a later edit does not change the binary).
+rev=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- src cli Cargo.toml Cargo.lock || echo "+changes")
 cargo build --release -q -p spherize-cli --example bench_pipeline
 bin="${CARGO_TARGET_DIR:-$ROOT/target}/release/examples/bench_pipeline"
 rows=$(mktemp)
@@ -38,7 +40,6 @@ for l in $levels; do
 done
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
 cores=$(nproc)
-rev=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- src cli || echo "+changes")
 table=$(python3 - "$rows" "$cpu" "$cores" "$rev" <<'EOF'
 import math, sys
 rows, cpu, cores, rev = sys.argv[1:]
@@ -56,7 +57,7 @@ for line in open(rows):
 f = lambda r, k: float(r[k])
 print(f"Measured by `scripts/scaling.sh` at `{rev}` on {cpu} ({cores} cores): the library call "
       "(`bench_pipeline --subdivide L --repeat 1 --threads T`, release build, default options, "
-      "one process per run). Times in seconds; \"steps 2-4\" is flatten and projection; "
+      "one process per run). Times in seconds; \"flatten+project\" is steps 3 and 4; "
       "\"library MB\" is the peak resident memory during the call minus that before it, "
       "\"peak MB\" the process's (reading and refining the mesh included). \"per n log n\" is "
       "the total time over n log2 n, relative to the smallest mesh on the same thread count "

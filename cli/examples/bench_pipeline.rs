@@ -7,7 +7,10 @@
 //! `--subdivide N` refines every mesh N times by 1-to-4 midpoint subdivision
 //! before mapping (nefertiti twice: 799,506 vertices). Each mesh is mapped
 //! `--repeat` times (default 3) and the fastest run is printed. `--threads T`
-//! is `Options::threads` (default 0: one per core). Peak memory is
+//! is `Options::threads` (default 0: one per core). `--stage-memory` also
+//! prints (to stderr) each stage's peak of the library's resident memory,
+//! sampled every 2 ms by a thread of the benchmark (so a peak shorter than
+//! that can be missed; the "library MB" column cannot miss one). Peak memory is
 //! the process's high-water mark (VmHWM), which includes reading the file;
 //! run one mesh per process to attribute it. "library MB" is the library's
 //! own peak: the high-water mark of resident memory during the call
@@ -17,9 +20,11 @@
 //! memory estimate that a call probes before it starts is not touched.
 
 use std::path::PathBuf;
-use std::time::Instant;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
-use spherize::{Options, Progress, spherize};
+use spherize::{Options, Progress, Stage, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
 
 /// A field of /proc/self/status, in MB (NaN if absent).
@@ -56,11 +61,82 @@ fn reset_peak_mb() -> f64 {
     }
 }
 
+/// Resident memory in bytes (/proc/self/statm), 0 if unreadable.
+fn resident_bytes() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
+    let pages: u64 = statm
+        .split_whitespace()
+        .nth(1)
+        .and_then(|x| x.parse().ok())
+        .unwrap_or(0);
+    pages * 4096
+}
+
+/// The stages in the order of their values.
+const STAGES: [&str; 9] = [
+    "validate",
+    "normalize",
+    "simplify",
+    "flatten",
+    "project",
+    "reinsert",
+    "final phase",
+    "certify",
+    "baseline",
+];
+
+/// Samples the resident memory while a call runs and keeps, per stage (as
+/// the progress callback last reported it), the largest sample.
+struct StageMemory {
+    stage: Arc<AtomicU64>,
+    peaks: Arc<Vec<AtomicU64>>,
+    stop: Arc<AtomicBool>,
+    sampler: Option<std::thread::JoinHandle<()>>,
+}
+
+impl StageMemory {
+    fn start() -> StageMemory {
+        let stage = Arc::new(AtomicU64::new(0));
+        let peaks: Arc<Vec<AtomicU64>> = Arc::new(STAGES.iter().map(|_| AtomicU64::new(0)).collect());
+        let stop = Arc::new(AtomicBool::new(false));
+        let (st, pk, sp) = (stage.clone(), peaks.clone(), stop.clone());
+        let sampler = std::thread::spawn(move || {
+            while !sp.load(Ordering::Relaxed) {
+                let s = st.load(Ordering::Relaxed) as usize;
+                pk[s].fetch_max(resident_bytes(), Ordering::Relaxed);
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        });
+        StageMemory {
+            stage,
+            peaks,
+            stop,
+            sampler: Some(sampler),
+        }
+    }
+
+    /// Stops sampling; the peaks in MB above `before_mb` (None: not sampled).
+    fn finish(mut self, before_mb: f64) -> Vec<Option<f64>> {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(h) = self.sampler.take() {
+            let _ = h.join();
+        }
+        self.peaks
+            .iter()
+            .map(|p| {
+                let b = p.load(Ordering::Relaxed);
+                (b > 0).then(|| b as f64 / 1048576.0 - before_mb)
+            })
+            .collect()
+    }
+}
+
 fn main() {
     let mut meshes = Vec::new();
     let mut levels = 0;
     let mut repeat = 3;
     let mut threads = 0;
+    let mut stage_memory = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -82,6 +158,7 @@ fn main() {
                     .and_then(|s| s.parse().ok())
                     .expect("--threads T")
             }
+            "--stage-memory" => stage_memory = true,
             _ => meshes.push(PathBuf::from(a)),
         }
     }
@@ -114,6 +191,14 @@ fn main() {
         for _ in 0..repeat.max(1) {
             process = process.max(peak_memory_mb());
             let before = reset_peak_mb();
+            let sampling = stage_memory.then(StageMemory::start);
+            let stage = sampling.as_ref().map(|m| m.stage.clone());
+            let mut callback = |_: f64, s: Stage| {
+                if let Some(st) = &stage {
+                    st.store(s as u64, Ordering::Relaxed);
+                }
+                false
+            };
             let t = Instant::now();
             let out = match spherize(
                 &positions,
@@ -122,7 +207,7 @@ fn main() {
                     threads,
                     ..Options::default()
                 },
-                &mut Progress::none(),
+                &mut Progress::new(&mut callback),
             ) {
                 Ok(o) => o,
                 Err(e) => {
@@ -132,6 +217,19 @@ fn main() {
             };
             let wall = t.elapsed().as_secs_f64();
             library = library.max(peak_memory_mb() - before);
+            if let Some(m) = sampling {
+                let peaks = m.finish(before);
+                let cells: Vec<String> = STAGES
+                    .iter()
+                    .zip(&peaks)
+                    .filter_map(|(name, p)| p.map(|mb| format!("{name} {mb:.0}")))
+                    .collect();
+                eprintln!(
+                    "{}: library MB per stage (sampled): {}",
+                    path.display(),
+                    cells.join(", ")
+                );
+            }
             drop(out.sphere);
             if best.as_ref().is_none_or(|b| wall < b.0) {
                 best = Some((wall, out.report));
