@@ -102,7 +102,8 @@
 
 /**
  * `spherize_options.energy`: the optimizer minimizes angle distortion only (area weight 0):
- * a map as conformal as bijectivity allows.
+ * a map as conformal as bijectivity allows. Its final phase takes projected Newton steps
+ * (as with `SPHERIZE_FLAG_NEWTON`, which it implies).
  */
 #define SPHERIZE_ENERGY_CONFORMAL 2
 

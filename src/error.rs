@@ -218,7 +218,7 @@ impl MemoryEstimate {
     };
     /// The estimate of a map with these options (`MAP` or `MAP_NEWTON`).
     pub fn map(opts: &crate::Options) -> MemoryEstimate {
-        if opts.newton && opts.relax_sweeps > 0 {
+        if opts.final_newton() && opts.relax_sweeps > 0 {
             MemoryEstimate::MAP_NEWTON
         } else {
             MemoryEstimate::MAP

@@ -63,7 +63,8 @@ pub const SPHERIZE_ENERGY_DEFAULT: u32 = 0;
 /// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.75).
 pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
 /// `spherize_options.energy`: the optimizer minimizes angle distortion only (area weight 0):
-/// a map as conformal as bijectivity allows.
+/// a map as conformal as bijectivity allows. Its final phase takes projected Newton steps
+/// (as with `SPHERIZE_FLAG_NEWTON`, which it implies).
 pub const SPHERIZE_ENERGY_CONFORMAL: u32 = 2;
 /// `spherize_options.energy`: the optimizer preserves area (area weight 0.97; the small
 /// angle term left keeps triangles from becoming slivers).

@@ -30,7 +30,11 @@ pub enum Curvature {
 pub enum Energy {
     /// Area and angles together (area weight 0.75). Default.
     Balanced,
-    /// Angles only (area weight 0): a conformal map, as far as bijectivity allows.
+    /// Angles only (area weight 0): a conformal map, as far as bijectivity
+    /// allows. Its final phase takes projected Newton steps, as with
+    /// [`Options::newton`]: the angle energy alone is too ill-conditioned
+    /// for the gradient steps (on fandisk 4 Newton iterations reach a D_A
+    /// mean of 0.0013 where gradient steps stop at 0.0080).
     Conformal,
     /// Area-preserving (area weight 0.97): the angle term that is left keeps
     /// triangles healthy (pure area would let slivers cost nothing).
@@ -90,7 +94,8 @@ pub struct Options {
     /// The final phase takes projected Newton steps of all vertices
     /// ([`crate::optimize::newton`]) instead of preconditioned gradient
     /// steps: lower distortion for the same `relax_sweeps`, each iteration
-    /// several times dearer. Default false.
+    /// several times dearer. Default false; `Energy::Conformal` takes them
+    /// whatever this says ([`Options::final_newton`]).
     pub newton: bool,
     /// Threads of the optimizer (step 5 and after); 0: one per core. The
     /// map is the same, bit for bit, for any number. Default 0.
@@ -128,6 +133,11 @@ impl Options {
         self.area_weight.unwrap_or(self.energy.area_weight())
     }
 
+    /// Whether the final phase takes projected Newton steps: with `newton`,
+    /// and always with the conformal energy.
+    pub fn final_newton(&self) -> bool {
+        self.newton || self.energy == Energy::Conformal
+    }
     /// Checks every field and names the first one out of range.
     pub fn validate(&self) -> Result<()> {
         if !(self.err.is_finite() && self.err >= 0.0 && self.err <= 1.0) {

@@ -290,7 +290,7 @@ fn curvature_method(
         &OptimizeOptions {
             area_weight: opts.effective_area_weight(),
             iterations: opts.relax_sweeps,
-            newton: opts.newton,
+            newton: opts.final_newton(),
             ..OptimizeOptions::default()
         },
         threads,

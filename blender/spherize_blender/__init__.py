@@ -204,7 +204,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
         items=[
             ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.75)"),
             ("CONFORMAL", "Conformal", "Angle distortion only (area weight 0): as conformal as "
-             "bijectivity allows"),
+             "bijectivity allows (its final phase always takes Newton steps)"),
             ("AUTHALIC", "Authalic", "Area preservation (area weight 0.97; a small angle term "
              "keeps triangles healthy)"),
         ],

@@ -97,7 +97,8 @@ struct StageMemory {
 impl StageMemory {
     fn start() -> StageMemory {
         let stage = Arc::new(AtomicU64::new(0));
-        let peaks: Arc<Vec<AtomicU64>> = Arc::new(STAGES.iter().map(|_| AtomicU64::new(0)).collect());
+        let peaks: Arc<Vec<AtomicU64>> =
+            Arc::new(STAGES.iter().map(|_| AtomicU64::new(0)).collect());
         let stop = Arc::new(AtomicBool::new(false));
         let (st, pk, sp) = (stage.clone(), peaks.clone(), stop.clone());
         let sampler = std::thread::spawn(move || {

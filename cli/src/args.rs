@@ -56,7 +56,8 @@ pub struct MapArgs {
     pub err: f64,
 
     /// Step 5 and after: what the optimizer of the sphere embedding minimizes: angle and area
-    /// distortion together (area weight 0.75), angles only (0), or area (0.97)
+    /// distortion together (area weight 0.75), angles only (0, with --newton implied), or area
+    /// (0.97)
     #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
     pub energy: EnergyArg,
 
@@ -71,6 +72,7 @@ pub struct MapArgs {
 
     /// The final phase takes projected Newton steps: lower distortion for the same
     /// --relax-sweeps (most of all on long limbs), each iteration several times slower
+    /// (always on with --energy conformal)
     #[arg(long)]
     pub newton: bool,
 
