@@ -534,7 +534,8 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
         let _ = writeln!(
             s,
             "The curvature method with each energy (`Options::energy`; the area weight is \
-             the energy's: balanced {}, conformal {}, authalic {}), every other option default, \
+             the energy's: balanced {}, conformal {}, authalic {}; the conformal energy's final \
+             phase takes Newton steps, `Options::final_newton`), every other option default, \
              on the real meshes. Columns marked † are **quoted reference figures, not measured by \
              this command**: Praun and Hoppe's own SphereParam program as measured by us \
              (log-area std / D_A mean), and the D_A mean of the spherical conformal map of \
