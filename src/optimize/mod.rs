@@ -438,7 +438,7 @@ pub fn optimize(
         progress,
         Some(Stage::Relax),
     )?;
-    stats.moves += crushed_sweeps(sphere, reference, &mesh, &refs, w);
+    stats.moves += crushed_sweeps(sphere, reference, &mesh, &refs, w, threads);
     progress.report(Stage::Relax, 1.0)?;
     Ok(stats)
 }
@@ -469,22 +469,29 @@ fn crushed(sphere: &[DVec3], reference: &[DVec3], tris: &[[u32; 3]], f: usize) -
 /// The last part of the final phase: local sweeps over the corners of
 /// crushed faces and their neighbours only (a few faces whose terms
 /// dominate eq. 5 and that need many local moves to open up), until none
-/// is left, their number has not dropped for 5 sweeps, or the budget is spent.
+/// is left, their number has not dropped for 5 sweeps, or the budget is
+/// spent. Each sweep moves the vertices in colour classes, a class in
+/// parallel; the search for crushed faces is parallel too.
 fn crushed_sweeps(
     sphere: &mut [DVec3],
     reference: &[DVec3],
     mesh: &FixedMesh,
     refs: &[FaceRef],
     w: Weights,
+    threads: &Threads,
 ) -> u64 {
     let tris = mesh.tris();
-    let mut faces: Vec<u32> = (0..tris.len())
-        .filter(|&f| crushed(sphere, reference, tris, f))
-        .map(|f| f as u32)
-        .collect();
+    let pos: &[DVec3] = sphere;
+    let mut faces: Vec<u32> = threads.run(|| {
+        (0..tris.len())
+            .into_par_iter()
+            .filter(|&f| crushed(pos, reference, tris, f))
+            .map(|f| f as u32)
+            .collect()
+    });
     let (mut best, mut stall, mut visits, mut moves) = (usize::MAX, 0, 0usize, 0u64);
     let budget = (CRUSHED_BUDGET * sphere.len() as f64) as usize;
-    let mut star = Vec::new();
+    let mut moved = Vec::new();
     let mut mark = vec![false; sphere.len()];
     let mut verts: Vec<u32> = Vec::new();
     for _ in 0..CRUSHED_SWEEPS {
@@ -514,7 +521,10 @@ fn crushed_sweeps(
         }
         verts.sort_unstable();
         visits += verts.len();
-        moves += sweep(mesh, &verts, sphere, refs, w, &mut star);
+        // In colour classes, each in parallel: the same moves for any
+        // number of threads.
+        let classes = colour_classes(mesh, sphere.len(), &verts);
+        moves += threads.run(|| sweep_classes(mesh, &classes, sphere, refs, w, &mut moved));
         // Only faces around the visited vertices can have changed.
         let mut near: Vec<u32> = verts
             .iter()
@@ -526,10 +536,13 @@ fn crushed_sweeps(
             mark[v as usize] = false;
         }
         faces.retain(|f| near.binary_search(f).is_err());
-        faces.extend(
-            near.into_iter()
-                .filter(|&f| crushed(sphere, reference, tris, f as usize)),
-        );
+        let pos: &[DVec3] = sphere;
+        let again: Vec<u32> = threads.run(|| {
+            near.into_par_iter()
+                .filter(|&f| crushed(pos, reference, tris, f as usize))
+                .collect()
+        });
+        faces.extend(again);
         faces.sort_unstable();
     }
     moves
