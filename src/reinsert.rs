@@ -80,6 +80,7 @@
 //! and re-embedding took most of the time on homer.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
 use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
@@ -396,7 +397,9 @@ pub fn reinsert_with(
             );
             e
         };
-        if let Err(e) = place(pm, sphere, shape, &c, opts, blend, &mut work, &mut stats) {
+        if let Err(e) = place(
+            pm, sphere, shape, &c, opts, blend, &mut work, &mut stats, threads,
+        ) {
             // Last resort: undo the split, lay the whole level out afresh
             // (its own shortest-edge hierarchy down to a tetrahedron, then
             // this reinsertion), split again and retry.
@@ -410,8 +413,10 @@ pub fn reinsert_with(
             stats.reembeds += 1;
             stats.reembedded += pm.alive_vertices() as u64;
             let c2 = pm.split().expect("the collapse just made");
-            place(pm, sphere, shape, &c2, opts, blend, &mut work, &mut stats)
-                .map_err(|e| label(e, stats.splits))?;
+            place(
+                pm, sphere, shape, &c2, opts, blend, &mut work, &mut stats, threads,
+            )
+            .map_err(|e| label(e, stats.splits))?;
         }
         macro_rules! mv {
             ($v:expr) => {
@@ -446,7 +451,7 @@ pub fn reinsert_with(
         debug_assert!(star_valid(pm, sphere, r) && star_valid(pm, sphere, k));
         if opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level {
             if opts.mobius {
-                stats.centrings += mobius_center(pm, sphere, &mut work) as u64;
+                stats.centrings += mobius_center(pm, sphere, &mut work, threads) as u64;
             }
             renew(pm, sphere, shape, opts, &work, &mut stats, threads);
             stats.levels += 1;
@@ -457,6 +462,7 @@ pub fn reinsert_with(
                 &work.cluster,
                 min_angle,
                 &mut work.refs,
+                threads,
             );
             let w = if work.alive.len() < opts.coarse_below {
                 coarse_weights
@@ -468,7 +474,7 @@ pub fn reinsert_with(
         }
     }
     if opts.mobius && stats.splits > 0 {
-        stats.centrings += mobius_center(pm, sphere, &mut work) as u64;
+        stats.centrings += mobius_center(pm, sphere, &mut work, threads) as u64;
     }
     let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
     renew(pm, sphere, shape, opts, &work, &mut stats, threads);
@@ -539,48 +545,52 @@ fn level_refs(
     cluster: &[f64],
     min_angle: f64,
     refs: &mut Vec<FaceRef>,
+    threads: &Threads,
 ) {
     refs.resize(pm.face_count(), FaceRef::default());
-    let (mut total, mut count) = (0.0, 0usize);
-    for &v in alive {
-        for &f in pm.faces_of(v) {
-            let t = pm.tri(f);
-            if t[0].min(t[1]).min(t[2]) == v {
-                let a = face_target(pm, cluster, t);
-                refs[f as usize] = FaceRef {
+    // Each alive face once (from its least corner), in the order of `alive`;
+    // the references in parallel, the sums in that order.
+    let faces: Vec<u32> = alive
+        .iter()
+        .flat_map(|&v| {
+            pm.faces_of(v).iter().copied().filter(move |&f| {
+                let t = pm.tri(f);
+                t[0].min(t[1]).min(t[2]) == v
+            })
+        })
+        .collect();
+    let computed: Vec<FaceRef> = threads.run(|| {
+        faces
+            .par_iter()
+            .map(|&f| {
+                let t = pm.tri(f);
+                FaceRef {
                     cot: reference_cots(
                         shape[t[0] as usize],
                         shape[t[1] as usize],
                         shape[t[2] as usize],
                         min_angle,
                     ),
-                    share: a,
-                };
-                total += a;
-                count += 1;
-            }
-        }
+                    share: face_target(pm, cluster, t),
+                }
+            })
+            .collect()
+    });
+    let mut total = 0.0;
+    for (&f, r) in faces.iter().zip(computed) {
+        total += r.share;
+        refs[f as usize] = r;
     }
-    let floor = 1e-3 * total / count.max(1) as f64;
+    let floor = 1e-3 * total / faces.len().max(1) as f64;
     let mut sum = 0.0;
-    for &v in alive {
-        for &f in pm.faces_of(v) {
-            let t = pm.tri(f);
-            if t[0].min(t[1]).min(t[2]) == v {
-                let r = &mut refs[f as usize];
-                r.share = r.share.max(floor);
-                sum += r.share;
-            }
-        }
+    for &f in &faces {
+        let r = &mut refs[f as usize];
+        r.share = r.share.max(floor);
+        sum += r.share;
     }
     if sum > 0.0 {
-        for &v in alive {
-            for &f in pm.faces_of(v) {
-                let t = pm.tri(f);
-                if t[0].min(t[1]).min(t[2]) == v {
-                    refs[f as usize].share /= sum;
-                }
-            }
+        for &f in &faces {
+            refs[f as usize].share /= sum;
         }
     }
 }
@@ -736,7 +746,12 @@ fn face_target(pm: &ProgressiveMesh, cluster: &[f64], t: [u32; 3]) -> f64 {
 /// `m` to the origin spreads that cap out again. Applied only when every
 /// alive face stays positive (exact check on the rounded result), with `m`
 /// halved up to 8 times otherwise.
-fn mobius_center(pm: &ProgressiveMesh, sphere: &mut [DVec3], work: &mut Work) -> bool {
+fn mobius_center(
+    pm: &ProgressiveMesh,
+    sphere: &mut [DVec3],
+    work: &mut Work,
+    threads: &Threads,
+) -> bool {
     let (mut m, mut total) = (DVec3::ZERO, 0.0);
     for f in 0..pm.face_count() as u32 {
         if pm.is_face_alive(f) {
@@ -753,7 +768,7 @@ fn mobius_center(pm: &ProgressiveMesh, sphere: &mut [DVec3], work: &mut Work) ->
     if !(a.length() > 1e-3 && a.length() < 0.9) {
         return false;
     }
-    mobius_apply(pm, sphere, work, a, NO_SKIP, 8)
+    mobius_apply(pm, sphere, work, a, NO_SKIP, 8, threads)
 }
 
 /// Applies to every alive vertex the hyperbolic translation of the ball
@@ -768,6 +783,7 @@ fn mobius_apply(
     mut a: DVec3,
     skip: [u32; 2],
     halvings: u32,
+    threads: &Threads,
 ) -> bool {
     let Work {
         alive, slot, moved, ..
@@ -775,19 +791,26 @@ fn mobius_apply(
     moved.resize(alive.len(), DVec3::ZERO);
     for _ in 0..=halvings {
         let aa = a.length_squared();
-        for (i, &v) in alive.iter().enumerate() {
-            let x = sphere[v as usize];
-            let d = 1.0 - 2.0 * a.dot(x) + aa;
-            moved[i] = ((1.0 - aa) * (x - a) / d - a).normalize();
-        }
-        let ok = moved.iter().all(|p| p.is_finite())
-            && (0..pm.face_count() as u32).all(|f| {
-                if !pm.is_face_alive(f) || f == skip[0] || f == skip[1] {
-                    return true;
-                }
-                let t = pm.tri(f).map(|v| moved[slot[v as usize] as usize]);
-                positive(t[0], t[1], t[2])
-            });
+        let pos: &[DVec3] = sphere;
+        let ok = threads.run(|| {
+            moved
+                .par_iter_mut()
+                .zip(alive.par_iter())
+                .for_each(|(m, &v)| {
+                    let x = pos[v as usize];
+                    let d = 1.0 - 2.0 * a.dot(x) + aa;
+                    *m = ((1.0 - aa) * (x - a) / d - a).normalize();
+                });
+            let moved: &[DVec3] = moved;
+            moved.par_iter().all(|p| p.is_finite())
+                && (0..pm.face_count() as u32).into_par_iter().all(|f| {
+                    if !pm.is_face_alive(f) || f == skip[0] || f == skip[1] {
+                        return true;
+                    }
+                    let t = pm.tri(f).map(|v| moved[slot[v as usize] as usize]);
+                    positive(t[0], t[1], t[2])
+                })
+        });
         if ok {
             for (i, &v) in alive.iter().enumerate() {
                 sphere[v as usize] = moved[i];
@@ -860,7 +883,7 @@ fn renew(
     {
         return;
     }
-    let bad = needles(pm, sphere);
+    let bad = needles(pm, sphere, threads);
     if bad as f64 <= opts.needle_fraction * pm.alive_faces() as f64 {
         return;
     }
@@ -868,7 +891,7 @@ fn renew(
     if reembed(pm, sphere, shape, opts, threads) {
         stats.reembeds += 1;
         stats.reembedded += level;
-        if needles(pm, sphere) >= bad {
+        if needles(pm, sphere, threads) >= bad {
             for (i, &v) in work.alive.iter().enumerate() {
                 sphere[v as usize] = before[i];
             }
@@ -877,19 +900,22 @@ fn renew(
 }
 
 /// Alive faces with an angle below 1 degree on the sphere.
-fn needles(pm: &ProgressiveMesh, sphere: &[DVec3]) -> usize {
+fn needles(pm: &ProgressiveMesh, sphere: &[DVec3], threads: &Threads) -> usize {
     let limit = 1f64.to_radians().cos();
-    (0..pm.face_count() as u32)
-        .filter(|&f| pm.is_face_alive(f))
-        .filter(|&f| {
-            let p = pm.tri(f).map(|v| sphere[v as usize]);
-            (0..3).any(|i| {
-                let u = (p[(i + 1) % 3] - p[i]).normalize_or_zero();
-                let w = (p[(i + 2) % 3] - p[i]).normalize_or_zero();
-                u.dot(w) > limit
+    threads.run(|| {
+        (0..pm.face_count() as u32)
+            .into_par_iter()
+            .filter(|&f| pm.is_face_alive(f))
+            .filter(|&f| {
+                let p = pm.tri(f).map(|v| sphere[v as usize]);
+                (0..3).any(|i| {
+                    let u = (p[(i + 1) % 3] - p[i]).normalize_or_zero();
+                    let w = (p[(i + 2) % 3] - p[i]).normalize_or_zero();
+                    u.dot(w) > limit
+                })
             })
-        })
-        .count()
+            .count()
+    })
 }
 
 /// Greedy collapses of the shortest edges (lengths of `pos`; the kept
@@ -968,13 +994,14 @@ fn place(
     blend: f64,
     work: &mut Work,
     stats: &mut ReinsertStats,
+    threads: &Threads,
 ) -> Result<()> {
     let (r, k) = (c.removed as usize, c.kept as usize);
     for attempt in 0..7u32 {
         if attempt >= 4 {
             sphere[r] = sphere[k];
             let t = [0.9, 0.99, 0.999][(attempt - 4) as usize];
-            if mobius_apply(pm, sphere, work, t * sphere[k], c.dead, 0) {
+            if mobius_apply(pm, sphere, work, t * sphere[k], c.dead, 0, threads) {
                 stats.zooms += 1;
             }
         } else if attempt > 0 {
@@ -1542,6 +1569,7 @@ mod tests {
         work.slot = work.alive.clone();
         work.cluster = clusters(&pm, &pos).area;
         let mut sphere = pos.clone();
+        let threads = Threads::new(2).unwrap();
         // Crowd: the translation sending -0.6 z to the origin pushes mass toward +z.
         assert!(mobius_apply(
             &pm,
@@ -1549,13 +1577,14 @@ mod tests {
             &mut work,
             DVec3::new(0.0, 0.0, -0.6),
             NO_SKIP,
-            0
+            0,
+            &threads
         ));
         let mass_z = |s: &[DVec3]| s.iter().map(|p| p.z).sum::<f64>() / s.len() as f64;
         let crowded = mass_z(&sphere);
         assert!(crowded > 0.3, "{crowded}");
         for _ in 0..5 {
-            mobius_center(&pm, &mut sphere, &mut work);
+            mobius_center(&pm, &mut sphere, &mut work, &threads);
         }
         let after = mass_z(&sphere);
         assert!(after.abs() < 0.01, "{crowded} -> {after}");
