@@ -47,10 +47,14 @@ use crate::progressive::ProgressiveMesh;
 pub use energy::{FaceRef, Weights};
 use vertex::{StarFace, vertex_step};
 
-/// The threads the optimizer's parallel loops run on: a pool of its own
-/// per call, so that `threads` is honoured and calls do not share workers.
-/// Results never depend on the number of threads (colour classes, sums in
-/// fixed chunks).
+/// The threads a call's parallel loops run on (step 5, the final phase,
+/// the certificate and the metrics): a pool of its own per call, so that
+/// `threads` is honoured and calls do not share workers. Results never
+/// depend on the number of threads (colour classes, sums in fixed chunks).
+/// Validation stays on the calling thread: it runs before the memory
+/// probe of the map, and worker threads reserve address space of their own
+/// (glibc's per-thread arenas), which under an address-space limit
+/// (`ulimit -v`) made the probe refuse a small mesh that fits.
 pub struct Threads {
     pool: rayon::ThreadPool,
 }
@@ -66,7 +70,7 @@ impl Threads {
             Ok(pool) => Ok(Threads { pool }),
             Err(e) => crate::error::err(
                 crate::error::Status::OutOfMemory,
-                format!("could not start {n} threads for the optimizer: {e}"),
+                format!("could not start {n} threads: {e}"),
             ),
         }
     }
