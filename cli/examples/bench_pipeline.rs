@@ -10,7 +10,10 @@
 //! is `Options::threads` (default 0: one per core). `--stage-memory` also
 //! prints (to stderr) each stage's peak of the library's resident memory,
 //! sampled every 2 ms by a thread of the benchmark (so a peak shorter than
-//! that can be missed; the "library MB" column cannot miss one). Peak memory is
+//! that can be missed; the "library MB" column cannot miss one).
+//! `--save PATH` writes the (refined) mesh to PATH (OBJ or PLY, 17
+//! significant digits) instead of mapping it: the input of
+//! scripts/cli_overhead.sh. Peak memory is
 //! the process's high-water mark (VmHWM), which includes reading the file;
 //! run one mesh per process to attribute it. "library MB" is the library's
 //! own peak: the high-water mark of resident memory during the call
@@ -138,6 +141,7 @@ fn main() {
     let mut repeat = 3;
     let mut threads = 0;
     let mut stage_memory = false;
+    let mut save: Option<PathBuf> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -160,6 +164,7 @@ fn main() {
                     .expect("--threads T")
             }
             "--stage-memory" => stage_memory = true,
+            "--save" => save = Some(PathBuf::from(args.next().expect("--save PATH"))),
             _ => meshes.push(PathBuf::from(a)),
         }
     }
@@ -185,6 +190,19 @@ fn main() {
         let (mut positions, mut triangles) = (m.positions, m.triangles);
         for _ in 0..levels {
             triangles = spherize::shapes::subdivide(&mut positions, &triangles);
+        }
+        if let Some(out) = &save {
+            if let Err(e) = spherize_cli::io::write_mesh(out, &positions, &triangles, None, "") {
+                eprintln!("{e}");
+                std::process::exit(4);
+            }
+            eprintln!(
+                "wrote {} ({} vertices, {} faces)",
+                out.display(),
+                positions.len(),
+                triangles.len()
+            );
+            continue;
         }
         let mut best: Option<(f64, spherize::Report)> = None;
         let mut library = f64::NEG_INFINITY;
