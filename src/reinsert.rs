@@ -548,8 +548,25 @@ fn level_refs(
     threads: &Threads,
 ) {
     refs.resize(pm.face_count(), FaceRef::default());
-    // Each alive face once (from its least corner), in the order of `alive`;
-    // the references in parallel, the sums in that order.
+    // Every alive face's reference, in parallel and in place; then the
+    // sums over the faces in the order of `alive` (each face from its
+    // least corner), as they always were.
+    threads.run(|| {
+        refs.par_iter_mut().enumerate().for_each(|(f, r)| {
+            if pm.is_face_alive(f as u32) {
+                let t = pm.tri(f as u32);
+                *r = FaceRef {
+                    cot: reference_cots(
+                        shape[t[0] as usize],
+                        shape[t[1] as usize],
+                        shape[t[2] as usize],
+                        min_angle,
+                    ),
+                    share: face_target(pm, cluster, t),
+                };
+            }
+        })
+    });
     let faces: Vec<u32> = alive
         .iter()
         .flat_map(|&v| {
@@ -559,28 +576,7 @@ fn level_refs(
             })
         })
         .collect();
-    let computed: Vec<FaceRef> = threads.run(|| {
-        faces
-            .par_iter()
-            .map(|&f| {
-                let t = pm.tri(f);
-                FaceRef {
-                    cot: reference_cots(
-                        shape[t[0] as usize],
-                        shape[t[1] as usize],
-                        shape[t[2] as usize],
-                        min_angle,
-                    ),
-                    share: face_target(pm, cluster, t),
-                }
-            })
-            .collect()
-    });
-    let mut total = 0.0;
-    for (&f, r) in faces.iter().zip(computed) {
-        total += r.share;
-        refs[f as usize] = r;
-    }
+    let total: f64 = faces.iter().map(|&f| refs[f as usize].share).sum();
     let floor = 1e-3 * total / faces.len().max(1) as f64;
     let mut sum = 0.0;
     for &f in &faces {
