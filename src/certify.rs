@@ -18,6 +18,10 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
+// Faces (or vertices) per chunk of the parallel loops: the chunks' results
+// are combined in order, so the certificate does not depend on the number
+// of threads.
+use crate::optimize::cg::CHUNK;
 use crate::predicates::orient_origin;
 use crate::visibility::spherical_area;
 
@@ -44,11 +48,6 @@ impl Certificate {
             && self.degree == 1
     }
 }
-
-/// Faces (or vertices) per chunk of the certificate's parallel loops: the
-/// chunks' results are combined in order, so the certificate does not
-/// depend on the number of threads.
-const CHUNK: usize = 4096;
 
 /// Checks `sphere` (one point per vertex) against outward-wound `tris`.
 /// Vertices used by no face are not checked for being on the sphere unless

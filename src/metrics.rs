@@ -45,6 +45,10 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
+// Faces per chunk of the measurement, and the chunked sum: each chunk is
+// summed on its own and the chunks are combined in order, so the figures
+// do not depend on the number of threads.
+use crate::optimize::cg::{CHUNK, sum};
 use crate::predicates::orient_origin;
 use crate::visibility::spherical_area;
 
@@ -282,11 +286,6 @@ fn unit_scaled(points: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
         .collect()
 }
 
-/// Faces per chunk of the measurement: each chunk is summed on its own and
-/// the chunks are combined in order, so the figures do not depend on the
-/// number of threads.
-const CHUNK: usize = 4096;
-
 /// A running mean and sum of squared deviations (Welford), combinable
 /// (Chan et al.'s pairwise update).
 #[derive(Clone, Copy, Default)]
@@ -370,30 +369,30 @@ impl Sums {
     }
 }
 
-/// Each face's area on the input (`original`) and on the sphere mesh.
-fn face_areas(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> Vec<(f64, f64)> {
+/// Each face's area with the corners `points`.
+fn face_areas(points: &[DVec3], tris: &[[u32; 3]]) -> Vec<f64> {
     tris.par_iter()
         .map(|t| {
-            let [a, b, c] = t.map(|v| original[v as usize]);
-            let [p, q, r] = t.map(|v| sphere[v as usize]);
-            (area(a, b, c), area(p, q, r))
+            let [a, b, c] = t.map(|v| points[v as usize]);
+            area(a, b, c)
         })
         .collect()
 }
 
-/// The sums over the faces `tris` (one chunk): `areas` are their areas, `s`
-/// the input's orientation and `totals` the total areas (None when one is
-/// not positive and finite; then the area figures are not summed).
+/// The sums over the faces `tris` (one chunk): `area_m` and `area_s` are
+/// their areas on the input and on the sphere mesh, `s` the input's
+/// orientation and `totals` the total areas (None when one is not positive
+/// and finite; then the area figures are not summed).
 fn chunk_sums(
     original: &[DVec3],
     sphere: &[DVec3],
     tris: &[[u32; 3]],
-    areas: &[(f64, f64)],
+    (area_m, area_s): (&[f64], &[f64]),
     s: i32,
     totals: Option<(f64, f64)>,
 ) -> Sums {
     let mut sums = Sums::default();
-    for (t, &(area_m, area_s)) in tris.iter().zip(areas) {
+    for ((t, &area_m), &area_s) in tris.iter().zip(area_m).zip(area_s) {
         let [a, b, c] = t.map(|v| original[v as usize]);
         let [p, q, r] = t.map(|v| sphere[v as usize]);
 
@@ -448,21 +447,13 @@ fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) ->
     let s = orientation(original, tris);
     let mut d = Distortion::default();
 
-    let areas = face_areas(original, sphere, tris);
-    let chunk_total = |pick: fn(&(f64, f64)) -> f64| -> f64 {
-        areas
-            .par_chunks(CHUNK)
-            .map(|c| c.iter().map(pick).sum::<f64>())
-            .collect::<Vec<f64>>()
-            .iter()
-            .sum()
-    };
-    let (total_m, total_s) = (chunk_total(|a| a.0), chunk_total(|a| a.1));
+    let (area_m, area_s) = (face_areas(original, tris), face_areas(sphere, tris));
+    let (total_m, total_s) = (sum(&area_m), sum(&area_s));
     let totals = (total_m > 0.0 && total_s > 0.0 && total_m.is_finite() && total_s.is_finite())
         .then_some((total_m, total_s));
     let sums = tris
         .par_chunks(CHUNK)
-        .zip(areas.par_chunks(CHUNK))
+        .zip(area_m.par_chunks(CHUNK).zip(area_s.par_chunks(CHUNK)))
         .map(|(t, a)| chunk_sums(original, sphere, t, a, s, totals))
         .collect::<Vec<Sums>>()
         .into_iter()

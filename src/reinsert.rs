@@ -111,7 +111,7 @@ pub struct ReinsertOptions {
     /// `local_rounds` is 0: without it, repeated splits of one vertex crowd
     /// its descendants into a cluster that shrinks geometrically).
     pub move_kept: bool,
-    /// Sweeps of the optimizer ([`crate::optimize::sweep`]: a Newton step
+    /// Sweeps of the optimizer ([`crate::optimize::sweep_classes`]: a Newton step
     /// of the energy per vertex) over every alive vertex each time the
     /// number of alive vertices has grown by `level_ratio` (0: none).
     pub level_sweeps: u32,

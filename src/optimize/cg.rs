@@ -10,8 +10,9 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 /// Sums in chunks of this many terms, the chunks' sums then added in
-/// order: the same result for any number of threads.
-const CHUNK: usize = 4096;
+/// order: the same result for any number of threads. The certificate and
+/// the metrics split their loops in the same chunks.
+pub const CHUNK: usize = 4096;
 
 /// A vector per vertex: what the solver needs of it.
 pub trait Field:

@@ -173,26 +173,6 @@ fn step_vertex<T: Topology>(
     vertex_step(sphere[v as usize], star, sphere, w)
 }
 
-/// One Gauss-Seidel sweep of [`vertex_step`] over `vertices`, in order.
-/// `refs` is indexed by face. Returns the number of moves.
-pub fn sweep<T: Topology>(
-    topo: &T,
-    vertices: &[u32],
-    sphere: &mut [DVec3],
-    refs: &[FaceRef],
-    w: Weights,
-    star: &mut Vec<StarFace>,
-) -> u64 {
-    let mut moves = 0;
-    for &v in vertices {
-        if let Some(q) = step_vertex(topo, v, sphere, refs, w, star) {
-            sphere[v as usize] = q;
-            moves += 1;
-        }
-    }
-    moves
-}
-
 /// Colour classes of `vertices`: no two vertices of a class share a face
 /// (greedy colouring in the order given). The steps of the vertices of a
 /// class are independent of each other, so a class can move in parallel
