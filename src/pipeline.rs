@@ -29,7 +29,9 @@ use crate::optimize::{OptimizeOptions, Threads, optimize};
 use crate::options::{Method, Options};
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
-use crate::reinsert::{ReinsertOptions, reinsert_with, retry_coarse_area_weight};
+use crate::reinsert::{
+    ReinsertOptions, coarse_area_weight, reinsert_with, retry_coarse_area_weight,
+};
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
 use crate::visibility::{covering_degree, fallback, invisible_faces, kernel_point, project};
@@ -233,15 +235,16 @@ fn simplify_normalized(
 ///
 /// When step 5 cannot place a split (`DidNotConverge`: the kernel of a
 /// ring thinner than the rounding of a unit vector, where a long thin part
-/// was crushed while the mesh was coarse), steps 2 to 5 run once more with
-/// more area and more iterations at the coarse levels
-/// ([`ReinsertOptions::retry`]); a map
-/// that succeeds the first time is the same as without the retry. Steps 2
-/// to 4 are deterministic, so they give the same coarse mesh again; they
-/// are rerun rather than kept, so that the first attempt's buffers are
-/// freed before the second starts. The progress callback sees the stages
-/// of the second attempt after those of the first; the report is the
-/// second attempt's, its reinsertion time including the first attempt.
+/// was crushed while the mesh was coarse), steps 2 to 5 run again, with
+/// the options of the earlier releases ([`ReinsertOptions::previous`]),
+/// then once more with more area and more iterations at the coarse levels
+/// ([`ReinsertOptions::retry`]); a map that succeeds the first time is
+/// the same as without the later attempts. Steps 2 to 4 are
+/// deterministic, so they give the same coarse mesh again; they are rerun
+/// rather than kept, so that an attempt's buffers are freed before the
+/// next starts. The progress callback sees the stages of each attempt
+/// after those of the one before; the report is the last attempt's, its
+/// reinsertion time including the attempts before it.
 #[allow(clippy::too_many_arguments)]
 fn curvature_method(
     mesh: &Mesh,
@@ -255,30 +258,47 @@ fn curvature_method(
 ) -> Result<Vec<DVec3>> {
     let start = report.clone();
     let t = Instant::now();
-    let mut positions = match coarse_to_fine(
-        mesh, normalized, tris, pose, opts, false, threads, progress, report,
-    ) {
-        Err(e) if e.status == Status::DidNotConverge => {
-            let first = t.elapsed().as_secs_f64();
-            *report = start;
-            let positions = coarse_to_fine(
-                mesh, normalized, tris, pose, opts, true, threads, progress, report,
-            )
-            .map_err(|mut e2| {
-                e2.message = format!(
-                    "{} (also after a retry with area weight {} and more iterations at \
-                     the coarse levels; the first attempt: {})",
-                    e2.message,
-                    retry_coarse_area_weight(opts.effective_area_weight()),
-                    e.message
-                );
-                e2
-            })?;
-            report.time_reinsert += first;
-            positions
+    let w = opts.effective_area_weight();
+    let attempts = [
+        ReinsertOptions::for_area_weight(w),
+        ReinsertOptions::previous(w),
+        ReinsertOptions::retry(w),
+    ];
+    let mut failures: Vec<String> = Vec::new();
+    let mut positions = None;
+    let mut failed = 0.0;
+    for reinsert in &attempts {
+        *report = start.clone();
+        failed = t.elapsed().as_secs_f64();
+        match coarse_to_fine(
+            mesh, normalized, tris, pose, opts, reinsert, threads, progress, report,
+        ) {
+            Ok(p) => {
+                positions = Some(p);
+                break;
+            }
+            Err(e) if e.status == Status::DidNotConverge => failures.push(e.message),
+            Err(e) => return Err(e),
         }
-        r => r?,
+    }
+    let Some(mut positions) = positions else {
+        let last = failures.pop().unwrap_or_default();
+        return crate::error::err(
+            Status::DidNotConverge,
+            format!(
+                "{last} (after three attempts: the first with the square of the angle \
+                 term and area weight {} at the coarse levels, the second as in earlier \
+                 releases, the third with area weight {} and more iterations at the \
+                 coarse levels; the first attempt: {}; the second: {})",
+                coarse_area_weight(w),
+                retry_coarse_area_weight(w),
+                failures.first().map_or("", |m| m.as_str()),
+                failures.get(1).map_or("", |m| m.as_str()),
+            ),
+        );
     };
+    // The reinsertion time includes the attempts that failed.
+    report.time_reinsert += failed;
 
     // Beyond the paper: the optimizer's final phase on the full mesh.
     let t = Instant::now();
@@ -302,9 +322,9 @@ fn curvature_method(
     Ok(positions)
 }
 
-/// Steps 2 to 5: the embedding of the full mesh before the final phase;
-/// `retry`: with the options of the second attempt
-/// ([`ReinsertOptions::retry`]).
+/// Steps 2 to 5: the embedding of the full mesh before the final phase,
+/// step 5 with the options `reinsert` (one of the attempts of
+/// [`curvature_method`]).
 #[allow(clippy::too_many_arguments)]
 fn coarse_to_fine(
     mesh: &Mesh,
@@ -312,7 +332,7 @@ fn coarse_to_fine(
     tris: &[[u32; 3]],
     pose: &Pose,
     opts: &Options,
-    retry: bool,
+    reinsert: &ReinsertOptions,
     threads: &Threads,
     progress: &mut Progress,
     report: &mut Report,
@@ -411,25 +431,17 @@ fn coarse_to_fine(
     // Step 5.
     let t = Instant::now();
     progress.report(Stage::Reinsert, 0.0)?;
-    let w = opts.effective_area_weight();
     let stats = reinsert_with(
         &mut pm,
         &mut positions,
         normalized,
-        &if retry {
-            ReinsertOptions::retry(w)
-        } else {
-            ReinsertOptions {
-                area_weight: w,
-                ..ReinsertOptions::default()
-            }
-        },
+        reinsert,
         threads,
         progress,
     )?;
     report.splits = stats.splits;
     report.optimize_levels = stats.levels;
-    report.area_weight = w;
+    report.area_weight = reinsert.area_weight;
     report.time_reinsert = t.elapsed().as_secs_f64();
     debug_assert_eq!(pm.collapses().len(), 0);
     Ok(positions)

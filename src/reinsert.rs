@@ -44,22 +44,29 @@
 //!    tetrahedron, then this reinsertion), and the split retried. If that
 //!    also fails the call returns `DidNotConverge` rather than a map with an
 //!    invalid face.
-//! 6. The pipeline then runs steps 2 to 5 once more with more area and more
-//!    iterations at the levels below `coarse_below` vertices
-//!    ([`ReinsertOptions::retry`]), and only a second failure reaches the
-//!    caller. Long thin parts need it: the coarse levels crush them unless
-//!    area dominates there and is given the iterations to spread.
+//! 6. The pipeline then runs steps 2 to 5 again, first with the options of
+//!    the earlier releases ([`ReinsertOptions::previous`]), then with more
+//!    area and more iterations at the levels below 2000 vertices
+//!    ([`ReinsertOptions::retry`]), and only a third failure reaches the
+//!    caller. Long thin parts need them: the coarse levels crush them unless
+//!    area dominates there and is given the iterations to spread, and the
+//!    square of the angle term of the first attempt (see
+//!    [`crate::optimize::energy`]) resists the stretch that spreading a tube
+//!    needs.
 //!
 //! # Optimization
 //! After each split, `kept` and `removed` move toward their mean-value
 //! targets (guarded line searches; `neighbours` of `removed`'s ring can
 //! move too, off by default). Each time the level has grown by
-//! `level_ratio` (2; `coarse_ratio` = 1.25 below `coarse_below` = 2000
+//! `level_ratio` (2; `coarse_ratio` = 1.25 below `coarse_below` = 8000
 //! vertices), after a Möbius centring (see [`mobius_center`]), the
 //! optimizer ([`crate::optimize::optimize_embedding`]) runs on the whole
 //! level: `level_sweeps` iterations of a global step and a local sweep,
-//! and more on small levels (up to 20, for at most 4000 vertex visits),
-//! where area spread while the mesh is coarse moves whole regions. The
+//! and more on small levels (up to 10, for at most 20000 vertex visits),
+//! where area spread while the mesh is coarse moves whole regions. Below
+//! `coarse_below` the optimizer weighs area more ([`coarse_area_weight`]:
+//! 0.95 for the balanced 0.75): the layout of the whole is decided there,
+//! and the finer levels and the final phase restore the angles. The
 //! work is O(n) (the levels grow geometrically). Its references
 //! ([`level_refs`]): each face is compared with the triangle of its
 //! corners' cluster centroids and should get the share of the sphere that
@@ -122,6 +129,9 @@ pub struct ReinsertOptions {
     pub coarse_below: usize,
     /// The optimizer's weight of area against angles ([`crate::optimize::energy`]).
     pub area_weight: f64,
+    /// Whether the levels' energy has the angle term's square
+    /// ([`crate::optimize::energy::angle_square`]; the final phase always has it).
+    pub angle_square: bool,
     /// The least area weight of the levels below `coarse_below` vertices
     /// (0: `area_weight` there too).
     pub coarse_area_weight: f64,
@@ -161,11 +171,12 @@ impl Default for ReinsertOptions {
             level_sweeps: 1,
             level_ratio: 2.0,
             coarse_ratio: 1.25,
-            coarse_below: 2000,
+            coarse_below: 8000,
             area_weight: 0.75,
-            coarse_area_weight: 0.0,
-            coarse_work: 4_000,
-            coarse_iterations: 20,
+            angle_square: true,
+            coarse_area_weight: coarse_area_weight(0.75),
+            coarse_work: 20_000,
+            coarse_iterations: 10,
             level_min_angle_deg: 3.0,
             mobius: true,
             centroids: true,
@@ -178,7 +189,36 @@ impl Default for ReinsertOptions {
 }
 
 impl ReinsertOptions {
-    /// The options of the pipeline's second attempt at step 5, after a
+    /// The options of the pipeline's first attempt at step 5 for a map of
+    /// area weight `w`: the defaults, with the coarse levels' area weight
+    /// of [`coarse_area_weight`].
+    pub fn for_area_weight(w: f64) -> Self {
+        ReinsertOptions {
+            area_weight: w,
+            coarse_area_weight: coarse_area_weight(w),
+            ..ReinsertOptions::default()
+        }
+    }
+
+    /// The options of the pipeline's second attempt at step 5, after the
+    /// first could not place a split: those of the earlier releases (every
+    /// map they made is made again, bit for bit). The levels' energy has
+    /// no square of the angle term, the coarse levels (below 2000 vertices)
+    /// weigh area as the rest, and they run up to 20 iterations for at
+    /// most 4000 vertex visits.
+    pub fn previous(w: f64) -> Self {
+        ReinsertOptions {
+            area_weight: w,
+            angle_square: false,
+            coarse_below: 2000,
+            coarse_area_weight: 0.0,
+            coarse_work: 4_000,
+            coarse_iterations: 20,
+            ..ReinsertOptions::default()
+        }
+    }
+
+    /// The options of the pipeline's third attempt at step 5, after a
     /// split could not be placed ([`crate::pipeline`]), for a map of area
     /// weight `w`: the coarse levels weigh area at least
     /// [`retry_coarse_area_weight`], and the levels of fewer than 8000
@@ -194,11 +234,10 @@ impl ReinsertOptions {
     /// cylinder or the 16-turn spiral was refused again at some weight.
     pub fn retry(w: f64) -> Self {
         ReinsertOptions {
-            area_weight: w,
             coarse_area_weight: retry_coarse_area_weight(w),
             coarse_work: 8_000,
             coarse_iterations: 40,
-            ..ReinsertOptions::default()
+            ..ReinsertOptions::previous(w)
         }
     }
 
@@ -366,12 +405,20 @@ pub fn reinsert_with(
     // The levels keep at least a little area term: with angles alone a long
     // part is crushed exponentially while the mesh is coarse, past what
     // later splits can be placed in (conformal maps of tubes).
-    let weights = Weights::from_area_weight(opts.area_weight.max(MIN_LEVEL_AREA_WEIGHT));
-    let coarse_weights = Weights::from_area_weight(
-        opts.area_weight
-            .max(MIN_LEVEL_AREA_WEIGHT)
-            .max(opts.coarse_area_weight),
-    );
+    // The angle term's square is the map's (that of `area_weight`), at
+    // the coarse levels too.
+    let mut weights = Weights::from_area_weight(opts.area_weight.max(MIN_LEVEL_AREA_WEIGHT));
+    let mut coarse_weights = Weights {
+        square: weights.square,
+        ..Weights::from_area_weight(
+            opts.area_weight
+                .max(MIN_LEVEL_AREA_WEIGHT)
+                .max(opts.coarse_area_weight),
+        )
+    };
+    if !opts.angle_square {
+        (weights, coarse_weights) = (weights.without_square(), coarse_weights.without_square());
+    }
     let min_angle = opts.level_min_angle_deg.to_radians().clamp(1e-6, 1.0);
     progress.report(Stage::Reinsert, 0.0)?;
     while let Some(c) = pm.split() {
@@ -526,7 +573,28 @@ fn optimize_level(
 /// The least area weight of the optimizer at the levels of step 5.
 const MIN_LEVEL_AREA_WEIGHT: f64 = 0.05;
 
-/// The least area weight of the coarse levels in the pipeline's second
+/// The least area weight of the levels below `coarse_below` vertices in
+/// the pipeline's first attempt at step 5, for a map with area weight `w`:
+/// from `w` toward 0.95 in proportion to `w / 0.75` (0.95 for the balanced
+/// 0.75, 0 for angles alone, `w` from 0.95 on).
+///
+/// Measured with `energy_study --weight 0.75` on the eight shared meshes
+/// (the earlier releases against this one, with the angle term's square
+/// and this coarse work): the log-area std over Praun-Hoppe's went from
+/// 1.28 to 0.94 on cheburashka, 2.31 to 1.85 on dino, 1.27 to 1.01 on
+/// homer and 1.16 to 0.76 on nefertiti. The conformal energy must not get
+/// it: at area weight 0, with 0.95 at the coarse levels (a modified
+/// build), the D_A mean of blobby rose from 0.0010 to 0.045.
+pub fn coarse_area_weight(w: f64) -> f64 {
+    let w = w.clamp(0.0, 1.0);
+    if w >= 0.95 {
+        w
+    } else {
+        w + (0.95 - w) * (w / 0.75).min(1.0)
+    }
+}
+
+/// The least area weight of the coarse levels in the pipeline's third
 /// attempt at step 5 ([`ReinsertOptions::retry`]), for a map with area
 /// weight `w`: 0.95, or halfway from `w` to 1 when that is more.
 pub fn retry_coarse_area_weight(w: f64) -> f64 {

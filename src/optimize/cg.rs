@@ -13,6 +13,12 @@ use rayon::prelude::*;
 /// order: the same result for any number of threads. The certificate and
 /// the metrics split their loops in the same chunks.
 pub const CHUNK: usize = 4096;
+/// The element-wise loops of the optimizer's global steps split their
+/// arrays into pieces of at least this many elements: the levels of a
+/// few hundred vertices run on one thread instead of paying for waking
+/// the others at each of the step's dozens of loops (the results are the
+/// same; the sums go by [`CHUNK`] whatever the split).
+pub const MIN_LEN: usize = 1024;
 
 /// A vector per vertex: what the solver needs of it.
 pub trait Field:
@@ -112,8 +118,9 @@ pub fn solve<V: Field>(
     apply(x, ap);
     let bnorm = dot(b, b).sqrt();
     r.par_iter_mut()
-        .zip(z.par_iter_mut())
-        .zip(p.par_iter_mut())
+        .with_min_len(MIN_LEN)
+        .zip(z.par_iter_mut().with_min_len(MIN_LEN))
+        .zip(p.par_iter_mut().with_min_len(MIN_LEN))
         .enumerate()
         .for_each(|(v, ((r, z), p))| {
             *r = b[v] - ap[v];
@@ -132,8 +139,9 @@ pub fn solve<V: Field>(
         }
         let alpha = rz / pap;
         x.par_iter_mut()
-            .zip(r.par_iter_mut())
-            .zip(z.par_iter_mut())
+            .with_min_len(MIN_LEN)
+            .zip(r.par_iter_mut().with_min_len(MIN_LEN))
+            .zip(z.par_iter_mut().with_min_len(MIN_LEN))
             .enumerate()
             .for_each(|(v, ((x, r), z))| {
                 *x += p[v] * alpha;
@@ -144,7 +152,8 @@ pub fn solve<V: Field>(
         let beta = rz_next / rz;
         rz = rz_next;
         p.par_iter_mut()
-            .zip(z.par_iter())
+            .with_min_len(MIN_LEN)
+            .zip(z.par_iter().with_min_len(MIN_LEN))
             .for_each(|(p, z)| *p = *z + *p * beta);
     }
 }

@@ -10,13 +10,19 @@
 //! reference's area is
 //!
 //! ```text
-//! d = angle * C / (4 A)  +  area * (r + 1/r) / 2,      r = A_s / (4 pi share)
+//! d = angle * (m + square * (m - 1)^2)  +  area * (r + 1/r) / 2,
+//! m = C / (4 A),      r = A_s / (4 pi share)
 //! ```
 //!
-//! - `C / (4 A)` is half the MIPS energy `|J|^2 / det J` of the linear map
+//! - `m = C / (4 A)` is half the MIPS energy `|J|^2 / det J` of the linear map
 //!   `J` from the reference triangle to the chord triangle: 1 for a
 //!   similarity, larger for any change of angles, infinite when the sphere
 //!   triangle degenerates. It does not depend on the reference's area.
+//! - `square * (m - 1)^2` makes a needle cost as eq. (5) counts it: for a
+//!   corner crushed to the angle `t`, `m` grows like `1 / t` but the
+//!   corner's term in eq. (5) like `1 / t^2`. It is 0 for a similarity,
+//!   and its weight [`angle_square`] is 1 at the balanced area weight 0.75
+//!   and 0 at both ends (angles alone, area alone).
 //! - `(r + 1/r) / 2` is 1 when the face has exactly its share of the
 //!   sphere, and grows without bound when it is crushed or blown up.
 //!   Spherical areas, not chord areas: on coarse levels a face can cover a
@@ -27,7 +33,8 @@
 //! positively oriented (in floating point; the exact check is separate).
 //! The face's energy is `share * d`, so the mesh's energy is the mean of
 //! `d` over the reference surface. `angle` and `area` come from the
-//! options' area weight `w`: `area = w`, `angle = max(1 - w, MIN_ANGLE)`.
+//! options' area weight `w`: `area = w`, `angle = max(1 - w, MIN_ANGLE)`,
+//! `square = angle_square(w)`.
 
 use glam::DVec3;
 
@@ -48,6 +55,27 @@ pub struct Weights {
     /// (`energy_study`), it trades area for angles like the sum with an area
     /// weight of 0.5, so the presets leave it at 0.
     pub product: f64,
+    /// Weight of the square `(m - 1)^2` beside the angle term `m` (see the
+    /// module notes).
+    pub square: f64,
+}
+
+/// The weight of the angle term's square for the area weight `w`:
+/// `16/3 w (1 - w)`, 1 at the balanced 0.75, 0 for angles alone (the
+/// conformal energy keeps plain MIPS) and for area alone.
+///
+/// Measured with `energy_study --weight 0.75` on the eight shared meshes,
+/// against a build of the same defaults with the square removed: the D_A
+/// mean over Praun-Hoppe's went from 1.09 to 0.60 on cheburashka, 1.15 to
+/// 0.56 on homer, 1.78 to 1.09 on nefertiti and 1.56 to 0.92 on spot,
+/// while the log-area std rose (homer from 0.76 to 1.01 of Praun-Hoppe's,
+/// dino from 1.31 to 1.85). With the coarse levels of the earlier releases
+/// instead, the square alone made the log-area std worse than the D_A
+/// mean got better (one mesh at both of Praun-Hoppe's figures, as
+/// without it); the two together meet both on four.
+pub fn angle_square(w: f64) -> f64 {
+    let w = w.clamp(0.0, 1.0);
+    16.0 / 3.0 * w * (1.0 - w)
 }
 
 impl Weights {
@@ -58,6 +86,15 @@ impl Weights {
             angle: (1.0 - w).max(MIN_ANGLE),
             area: w,
             product: 0.0,
+            square: angle_square(w),
+        }
+    }
+
+    /// The same weights without the angle term's square.
+    pub fn without_square(self) -> Weights {
+        Weights {
+            square: 0.0,
+            ..self
         }
     }
 }
@@ -163,8 +200,9 @@ struct Terms {
     sph: f64,
     target: f64,
     energy: f64,
-    /// Weights of the angle term's and the area term's derivatives
-    /// (`share * (angle + product * area term)` and the converse).
+    /// Weights of the derivatives of `m` and of the area term: `share *
+    /// (angle * (1 + 2 square (m - 1)) + product * area term)` and `share
+    /// * (area + product * m)`.
     km: f64,
     ka: f64,
 }
@@ -178,14 +216,16 @@ fn terms(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<Terms> {
     let sph = 2.0 * q.num.atan2(q.den);
     let ratio = sph / target;
     let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
+    let excess = m - 1.0;
     Some(Terms {
         nh: q.n / len,
         q,
         chord,
         sph,
         target,
-        energy: r.share * (w.angle * m + w.area * a + w.product * m * a),
-        km: r.share * (w.angle + w.product * a),
+        energy: r.share
+            * (w.angle * (m + w.square * excess * excess) + w.area * a + w.product * m * a),
+        km: r.share * (w.angle * (1.0 + 2.0 * w.square * excess) + w.product * a),
         ka: r.share * (w.area + w.product * m),
     })
 }
@@ -238,7 +278,8 @@ pub fn face_gradient(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<(f64, [D
 /// first corner and an approximation of its Hessian in the tangent basis
 /// `(t1, t2)` at that corner, as `[h11, h12, h22]`: exact for the angle
 /// term, Gauss-Newton for the area term (the term with the second
-/// derivative of the spherical area is left out) and for their product.
+/// derivative of the spherical area is left out) and for their product
+/// (the square of the angle term: exact).
 /// `None` where the energy is infinite.
 #[inline]
 pub fn face_newton_first(
@@ -279,10 +320,13 @@ pub fn face_newton_first(
     };
     let gs = t.target / (t.sph * t.sph * t.sph);
     let (km, ka) = (t.km, t.ka);
+    // The square's second derivative: 2 square (grad m)(grad m)^T.
+    let ks = 2.0 * r.share * w.angle * w.square;
+    let dm2 = [dm.dot(t1), dm.dot(t2)];
     let h = [
-        km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0],
-        km * hm(0, 1, ha[1]) + ka * gs * st[0] * st[1],
-        km * hm(1, 1, ha[2]) + ka * gs * st[1] * st[1],
+        km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0] + ks * dm2[0] * dm2[0],
+        km * hm(0, 1, ha[1]) + ka * gs * st[0] * st[1] + ks * dm2[0] * dm2[1],
+        km * hm(1, 1, ha[2]) + ka * gs * st[1] * st[1] + ks * dm2[1] * dm2[1],
     ];
     Some((t.energy, grad, h))
 }
@@ -341,11 +385,18 @@ mod tests {
             cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
             share: 0.3,
         };
-        let w = Weights {
-            angle: 1.0,
-            area: 0.0,
-            product: 0.0,
-        };
+        for square in [0.0, 1.5] {
+            let w = Weights {
+                angle: 1.0,
+                area: 0.0,
+                product: 0.0,
+                square,
+            };
+            newton_hessian_matches(p, r, w);
+        }
+    }
+
+    fn newton_hessian_matches(p: [DVec3; 3], r: FaceRef, w: Weights) {
         let (t1, t2) = p[0].any_orthonormal_pair();
         let (e, g, h) = face_newton_first(&p, &r, w, t1, t2).unwrap();
         let (e1, g1) = face_gradient(&p, &r, w).unwrap();

@@ -32,13 +32,17 @@ fn star_positive(q: DVec3, star: &[StarFace], sphere: &[DVec3]) -> bool {
         .all(|f| positive(q, sphere[f.a as usize], sphere[f.b as usize]))
 }
 
+/// The star's energy with `v` at `q`, or some value above `limit` once
+/// the partial sum passes it (every face's energy is positive, so the
+/// full sum would be above it too: the caller's comparison with `limit`
+/// comes out the same, for fewer faces evaluated).
 #[inline]
-fn star_energy(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> f64 {
+fn star_energy(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights, limit: f64) -> f64 {
     let mut e = 0.0;
     for f in star {
         let p = [q, sphere[f.a as usize], sphere[f.b as usize]];
         e += super::energy::face_energy(&p, &f.r, w);
-        if e == f64::INFINITY {
+        if e > limit {
             break;
         }
     }
@@ -67,7 +71,7 @@ fn jump(q: DVec3, e0: f64, star: &[StarFace], sphere: &[DVec3], w: Weights) -> O
     for _ in 0..3 {
         if let Some(qn) = unit(q + t * (target - q))
             && qn != q
-            && star_energy(qn, star, sphere, w) < e0
+            && star_energy(qn, star, sphere, w, e0) < e0
             && star_positive(qn, star, sphere)
         {
             return Some(qn);
@@ -162,8 +166,9 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
         if let Some(qn) = unit(q + t * d)
             && qn != q
         {
-            let e = star_energy(qn, star, sphere, w);
-            if e <= e0 + 1e-4 * t * slope && star_positive(qn, star, sphere) {
+            let limit = e0 + 1e-4 * t * slope;
+            let e = star_energy(qn, star, sphere, w, limit);
+            if e <= limit && star_positive(qn, star, sphere) {
                 return Some(qn);
             }
         }
