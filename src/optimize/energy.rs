@@ -22,7 +22,7 @@
 //!   corner crushed to the angle `t`, `m` grows like `1 / t` but the
 //!   corner's term in eq. (5) like `1 / t^2`. It is 0 for a similarity,
 //!   and its weight [`angle_square`] is 1 at the balanced area weight 0.75
-//!   and 0 at both ends (angles alone, area alone).
+//!   and 0 for angles alone and from 0.95 on (the authalic 0.97).
 //! - `(r + 1/r) / 2` is 1 when the face has exactly its share of the
 //!   sphere, and grows without bound when it is crushed or blown up.
 //!   Spherical areas, not chord areas: on coarse levels a face can cover a
@@ -60,9 +60,11 @@ pub struct Weights {
     pub square: f64,
 }
 
-/// The weight of the angle term's square for the area weight `w`:
-/// `16/3 w (1 - w)`, 1 at the balanced 0.75, 0 for angles alone (the
-/// conformal energy keeps plain MIPS) and for area alone.
+/// The weight of the angle term's square for the area weight `w`: 1 at
+/// the balanced 0.75, falling linearly to 0 at both 0 (the conformal
+/// energy keeps plain MIPS) and 0.95 (the authalic energy, 0.97, has
+/// none: with a weight of 0.16 there, its tubes came out more crushed,
+/// the least slice ratio of the 10^2 tube 0.033 instead of 0.17).
 ///
 /// Measured with `energy_study --weight 0.75` on the eight shared meshes,
 /// against a build of the same defaults with the square removed: the D_A
@@ -75,7 +77,11 @@ pub struct Weights {
 /// without it); the two together meet both on four.
 pub fn angle_square(w: f64) -> f64 {
     let w = w.clamp(0.0, 1.0);
-    16.0 / 3.0 * w * (1.0 - w)
+    if w <= 0.75 {
+        w / 0.75
+    } else {
+        ((0.95 - w) / 0.2).max(0.0)
+    }
 }
 
 impl Weights {
