@@ -1366,6 +1366,27 @@ fn area_target(p: DVec3, faces: impl Iterator<Item = (DVec3, DVec3, f64)>) -> Op
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_coarse_area_weight_leaves_angles_alone_and_authalic_maps_as_they_are() {
+        assert_eq!(coarse_area_weight(0.0), 0.0);
+        assert!((coarse_area_weight(0.75) - 0.95).abs() < 1e-12);
+        assert_eq!(coarse_area_weight(0.97), 0.97);
+        let mut last = 0.0;
+        for i in 0..=100 {
+            let w = i as f64 / 100.0;
+            let c = coarse_area_weight(w);
+            assert!(c >= w && c >= last, "{w}: {c}");
+            last = c;
+        }
+        // The later attempts are the earlier releases' options.
+        let p = ReinsertOptions::previous(0.75);
+        assert!(!p.angle_square && p.coarse_below == 2000 && p.coarse_area_weight == 0.0);
+        assert_eq!((p.coarse_work, p.coarse_iterations), (4_000, 20));
+        let r = ReinsertOptions::retry(0.75);
+        assert!(!r.angle_square && r.coarse_below == 2000);
+        assert_eq!((r.coarse_work, r.coarse_iterations), (8_000, 40));
+    }
     use crate::certify::certify;
     use crate::normalize::pca_normalize;
     use crate::shapes;

@@ -467,6 +467,29 @@ mod tests {
     }
 
     #[test]
+    fn the_square_of_the_angle_term_is_the_balanced_energys() {
+        // 1 at the balanced weight, none for angles alone or for the
+        // authalic weight, continuous in between.
+        assert_eq!(angle_square(0.75), 1.0);
+        assert_eq!(angle_square(0.0), 0.0);
+        assert_eq!(angle_square(0.95), 0.0);
+        assert_eq!(angle_square(0.97), 0.0);
+        assert_eq!(Weights::from_area_weight(0.97).square, 0.0);
+        for i in 0..1000 {
+            let (a, b) = (i as f64 / 1000.0, (i + 1) as f64 / 1000.0);
+            assert!((angle_square(a) - angle_square(b)).abs() <= 0.006, "{a}");
+        }
+        // A needle costs more with it, a similarity the same.
+        let p = tri();
+        let r = FaceRef {
+            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.8, 0.0), 0.01),
+            share: 0.3,
+        };
+        let w = Weights::from_area_weight(0.75);
+        assert!(face_energy(&p, &r, w) > face_energy(&p, &r, w.without_square()));
+    }
+
+    #[test]
     fn regularized_cotangents_are_a_triangle() {
         let c = reference_cots(
             DVec3::ZERO,
