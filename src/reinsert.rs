@@ -91,7 +91,10 @@ use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
 use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
-use crate::optimize::{self, FaceRef, Threads, Weights, energy::reference_cots};
+use crate::optimize::{
+    self, FaceRef, Threads, Weights,
+    energy::{angle_square, reference_cots},
+};
 use crate::predicates::orient_origin;
 use crate::progress::{Progress, Stage};
 use crate::progressive::{Collapse, ProgressiveMesh};
@@ -405,20 +408,22 @@ pub fn reinsert_with(
     // The levels keep at least a little area term: with angles alone a long
     // part is crushed exponentially while the mesh is coarse, past what
     // later splits can be placed in (conformal maps of tubes).
-    // The angle term's square is the map's (that of `area_weight`), at
-    // the coarse levels too.
-    let mut weights = Weights::from_area_weight(opts.area_weight.max(MIN_LEVEL_AREA_WEIGHT));
-    let mut coarse_weights = Weights {
-        square: weights.square,
-        ..Weights::from_area_weight(
-            opts.area_weight
-                .max(MIN_LEVEL_AREA_WEIGHT)
-                .max(opts.coarse_area_weight),
-        )
+    // The angle term's square is that of the levels' area weight (the
+    // map's, raised to MIN_LEVEL_AREA_WEIGHT), at the coarse levels too.
+    let level_weight = opts.area_weight.max(MIN_LEVEL_AREA_WEIGHT);
+    let square = if opts.angle_square {
+        angle_square(level_weight)
+    } else {
+        0.0
     };
-    if !opts.angle_square {
-        (weights, coarse_weights) = (weights.without_square(), coarse_weights.without_square());
-    }
+    let weights = Weights {
+        square,
+        ..Weights::from_area_weight(level_weight)
+    };
+    let coarse_weights = Weights {
+        square,
+        ..Weights::from_area_weight(level_weight.max(opts.coarse_area_weight))
+    };
     let min_angle = opts.level_min_angle_deg.to_radians().clamp(1e-6, 1.0);
     progress.report(Stage::Reinsert, 0.0)?;
     while let Some(c) = pm.split() {
@@ -1367,6 +1372,11 @@ fn area_target(p: DVec3, faces: impl Iterator<Item = (DVec3, DVec3, f64)>) -> Op
 mod tests {
     use super::*;
 
+    use crate::certify::certify;
+    use crate::normalize::pca_normalize;
+    use crate::shapes;
+    use crate::visibility::fallback;
+
     #[test]
     fn the_coarse_area_weight_leaves_angles_alone_and_authalic_maps_as_they_are() {
         assert_eq!(coarse_area_weight(0.0), 0.0);
@@ -1387,10 +1397,6 @@ mod tests {
         assert!(!r.angle_square && r.coarse_below == 2000);
         assert_eq!((r.coarse_work, r.coarse_iterations), (8_000, 40));
     }
-    use crate::certify::certify;
-    use crate::normalize::pca_normalize;
-    use crate::shapes;
-    use crate::visibility::fallback;
 
     /// A hierarchy of a generated shape: the visibility fallback on the
     /// full-resolution, PCA-normalized mesh (it collapses until the level projects).

@@ -17,7 +17,8 @@ pub const CHUNK: usize = 4096;
 /// arrays into pieces of at least this many elements: the levels of a
 /// few hundred vertices run on one thread instead of paying for waking
 /// the others at each of the step's dozens of loops (the results are the
-/// same; the sums go by [`CHUNK`] whatever the split).
+/// same; the sums go by [`CHUNK`] whatever the split). On the first
+/// iterator of a zip: a zip splits no finer than its finest-grained side.
 pub const MIN_LEN: usize = 1024;
 
 /// A vector per vertex: what the solver needs of it.
@@ -119,8 +120,8 @@ pub fn solve<V: Field>(
     let bnorm = dot(b, b).sqrt();
     r.par_iter_mut()
         .with_min_len(MIN_LEN)
-        .zip(z.par_iter_mut().with_min_len(MIN_LEN))
-        .zip(p.par_iter_mut().with_min_len(MIN_LEN))
+        .zip(z.par_iter_mut())
+        .zip(p.par_iter_mut())
         .enumerate()
         .for_each(|(v, ((r, z), p))| {
             *r = b[v] - ap[v];
@@ -140,8 +141,8 @@ pub fn solve<V: Field>(
         let alpha = rz / pap;
         x.par_iter_mut()
             .with_min_len(MIN_LEN)
-            .zip(r.par_iter_mut().with_min_len(MIN_LEN))
-            .zip(z.par_iter_mut().with_min_len(MIN_LEN))
+            .zip(r.par_iter_mut())
+            .zip(z.par_iter_mut())
             .enumerate()
             .for_each(|(v, ((x, r), z))| {
                 *x += p[v] * alpha;
@@ -153,7 +154,7 @@ pub fn solve<V: Field>(
         rz = rz_next;
         p.par_iter_mut()
             .with_min_len(MIN_LEN)
-            .zip(z.par_iter().with_min_len(MIN_LEN))
+            .zip(z.par_iter())
             .for_each(|(p, z)| *p = *z + *p * beta);
     }
 }

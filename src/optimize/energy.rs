@@ -95,14 +95,6 @@ impl Weights {
             square: angle_square(w),
         }
     }
-
-    /// The same weights without the angle term's square.
-    pub fn without_square(self) -> Weights {
-        Weights {
-            square: 0.0,
-            ..self
-        }
-    }
 }
 
 /// What a face is compared with: the cotangents of its reference triangle
@@ -486,7 +478,7 @@ mod tests {
             share: 0.3,
         };
         let w = Weights::from_area_weight(0.75);
-        assert!(face_energy(&p, &r, w) > face_energy(&p, &r, w.without_square()));
+        assert!(face_energy(&p, &r, w) > face_energy(&p, &r, Weights { square: 0.0, ..w }));
     }
 
     #[test]

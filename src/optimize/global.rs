@@ -35,7 +35,7 @@ const CG_TOLERANCE: f64 = 1e-2;
 /// Halvings of the step before the global step gives up.
 const HALVINGS: u32 = 10;
 
-use super::cg::{dot, sum};
+use super::cg::{MIN_LEN, dot, sum};
 
 /// Buffers and the state that carries from one step to the next.
 pub struct Global {
@@ -77,7 +77,7 @@ impl Global {
     /// y = (L + eps I) x.
     fn apply(offsets: &[u32], nbrs: &[u32], x: &[DVec3], y: &mut [DVec3]) {
         y.par_iter_mut()
-            .with_min_len(super::cg::MIN_LEN)
+            .with_min_len(MIN_LEN)
             .enumerate()
             .for_each(|(v, y)| {
                 let (lo, hi) = (offsets[v] as usize, offsets[v + 1] as usize);
@@ -131,9 +131,9 @@ impl Global {
         // The direction: -X, tangent at each vertex.
         self.p
             .par_iter_mut()
-            .with_min_len(super::cg::MIN_LEN)
-            .zip(self.x.par_iter().with_min_len(super::cg::MIN_LEN))
-            .zip(pos.par_iter().with_min_len(super::cg::MIN_LEN))
+            .with_min_len(MIN_LEN)
+            .zip(self.x.par_iter())
+            .zip(pos.par_iter())
             .for_each(|((d, x), q)| *d = -(*x - x.dot(*q) * *q));
         let slope = dot(&self.g, &self.p);
         if !(slope < 0.0) {
@@ -214,13 +214,9 @@ pub(super) fn face_gradients(
     fg: &mut [[DVec3; 3]],
 ) -> f64 {
     fe.par_iter_mut()
-        .with_min_len(super::cg::MIN_LEN)
-        .zip(fg.par_iter_mut().with_min_len(super::cg::MIN_LEN))
-        .zip(
-            tris.par_iter()
-                .with_min_len(super::cg::MIN_LEN)
-                .zip(refs.par_iter().with_min_len(super::cg::MIN_LEN)),
-        )
+        .with_min_len(MIN_LEN)
+        .zip(fg.par_iter_mut())
+        .zip(tris.par_iter().zip(refs.par_iter()))
         .for_each(
             |((e, g), (t, r))| match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
                 Some((fe, fg)) => {
@@ -242,7 +238,7 @@ pub(super) fn tangent_gradient(
     g: &mut [DVec3],
 ) {
     g.par_iter_mut()
-        .with_min_len(super::cg::MIN_LEN)
+        .with_min_len(MIN_LEN)
         .enumerate()
         .for_each(|(v, g)| {
             let mut acc = DVec3::ZERO;
@@ -264,12 +260,8 @@ pub(super) fn mesh_energy(
     fe: &mut [f64],
 ) -> f64 {
     fe.par_iter_mut()
-        .with_min_len(super::cg::MIN_LEN)
-        .zip(
-            tris.par_iter()
-                .with_min_len(super::cg::MIN_LEN)
-                .zip(refs.par_iter().with_min_len(super::cg::MIN_LEN)),
-        )
+        .with_min_len(MIN_LEN)
+        .zip(tris.par_iter().zip(refs.par_iter()))
         .for_each(|(e, (t, r))| *e = face_energy(&t.map(|v| pos[v as usize]), r, w));
     sum(fe)
 }
@@ -297,21 +289,21 @@ pub(super) fn max_step(
     };
     scratch
         .par_iter_mut()
-        .with_min_len(super::cg::MIN_LEN)
-        .zip(tris.par_iter().with_min_len(super::cg::MIN_LEN))
+        .with_min_len(MIN_LEN)
+        .zip(tris.par_iter())
         .for_each(|(h, t)| {
             let (c0, c1, c2, c3) = coeffs(t);
             *h = root_bracket(c0, c1, c2, c3);
         });
     let hi_min = scratch
         .par_iter()
-        .with_min_len(super::cg::MIN_LEN)
+        .with_min_len(MIN_LEN)
         .copied()
         .reduce(|| f64::INFINITY, f64::min);
     let brackets = &*scratch;
     tris.par_iter()
-        .with_min_len(super::cg::MIN_LEN)
-        .zip(brackets.par_iter().with_min_len(super::cg::MIN_LEN))
+        .with_min_len(MIN_LEN)
+        .zip(brackets.par_iter())
         .filter(|(_, h)| **h / 3.0 <= hi_min)
         .map(|(t, _)| {
             let (c0, c1, c2, c3) = coeffs(t);
@@ -341,12 +333,8 @@ pub(super) fn search(
         let pos: &[DVec3] = sphere;
         let ok = trial
             .par_iter_mut()
-            .with_min_len(super::cg::MIN_LEN)
-            .zip(
-                pos.par_iter()
-                    .with_min_len(super::cg::MIN_LEN)
-                    .zip(dir.par_iter().with_min_len(super::cg::MIN_LEN)),
-            )
+            .with_min_len(MIN_LEN)
+            .zip(pos.par_iter().zip(dir.par_iter()))
             .map(|(q, (p, d))| match unit(*p + t * *d) {
                 Some(u) => {
                     *q = u;
@@ -358,7 +346,7 @@ pub(super) fn search(
         let trial_ro: &[DVec3] = trial;
         let accepted = ok
             && accept(mesh_energy(trial_ro, tris, refs, w, fe), t)
-            && tris.par_iter().with_min_len(super::cg::MIN_LEN).all(|tr| {
+            && tris.par_iter().with_min_len(MIN_LEN).all(|tr| {
                 let [a, b, c] = tr.map(|v| trial_ro[v as usize]);
                 positive(a, b, c)
             });
