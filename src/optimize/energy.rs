@@ -62,7 +62,8 @@ pub struct Weights {
 
 /// The weight of the angle term's square for the area weight `w`: 1 at
 /// the balanced 0.75, falling linearly to 0 at both 0 (the conformal
-/// energy keeps plain MIPS) and 0.95 (the authalic energy, 0.97, has
+/// energy's final phase keeps plain MIPS; step 5's levels, which keep an
+/// area weight of at least 0.05, have 1/15) and 0.95 (the authalic energy, 0.97, has
 /// none: with a weight of 0.16 there, its tubes came out more crushed,
 /// the least slice ratio of the 10^2 tube 0.033 instead of 0.17).
 ///
