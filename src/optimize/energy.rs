@@ -162,14 +162,49 @@ struct Parts {
     e: [DVec3; 3],
 }
 
+/// What a face's energy needs of its edge opposite the first corner
+/// (`a`, `b`: the second and third corners): the same for every position
+/// of the first corner, so a vertex's step computes it once per face of its
+/// star instead of at every evaluation (the values are the same, bit for
+/// bit, as computed from the three corners).
+#[derive(Clone, Copy, Debug)]
+pub struct Opposite {
+    pub a: DVec3,
+    pub b: DVec3,
+    /// `a x b`: `det(q, a, b) = q . (a x b)`.
+    pub cross: DVec3,
+    dot: f64,
+    /// The first corner's term of `C`: `cot_0 |b - a|^2`.
+    c0: f64,
+}
+
+impl Opposite {
+    #[inline]
+    pub fn new(a: DVec3, b: DVec3, r: &FaceRef) -> Opposite {
+        Opposite {
+            a,
+            b,
+            cross: a.cross(b),
+            dot: a.dot(b),
+            c0: r.cot[0] * (b - a).length_squared(),
+        }
+    }
+}
+
 #[inline]
 fn parts(p: &[DVec3; 3], r: &FaceRef) -> Option<Parts> {
-    let e = [p[2] - p[1], p[0] - p[2], p[1] - p[0]];
+    parts_at(p[0], &Opposite::new(p[1], p[2], r), r)
+}
+
+/// The [`Parts`] of the face `(q, o.a, o.b)`.
+#[inline]
+fn parts_at(q: DVec3, o: &Opposite, r: &FaceRef) -> Option<Parts> {
+    let e = [o.b - o.a, q - o.b, o.a - q];
     let n = e[2].cross(-e[1]);
-    let mut num = p[0].dot(p[1].cross(p[2]));
-    let den = 1.0 + p[0].dot(p[1]) + p[1].dot(p[2]) + p[2].dot(p[0]);
+    let mut num = q.dot(o.cross);
+    let den = 1.0 + q.dot(o.a) + o.dot + o.b.dot(q);
     if !(num > 0.0) {
-        if orient_origin(p[0], p[1], p[2]) != 1 {
+        if orient_origin(q, o.a, o.b) != 1 {
             return None;
         }
         // Positive, but too thin (or too close to half the sphere) for
@@ -182,9 +217,7 @@ fn parts(p: &[DVec3; 3], r: &FaceRef) -> Option<Parts> {
     if !(n.length_squared() > 0.0) {
         return None;
     }
-    let c = r.cot[0] * e[0].length_squared()
-        + r.cot[1] * e[1].length_squared()
-        + r.cot[2] * e[2].length_squared();
+    let c = o.c0 + r.cot[1] * e[1].length_squared() + r.cot[2] * e[2].length_squared();
     Some(Parts { n, c, num, den, e })
 }
 
@@ -207,8 +240,7 @@ struct Terms {
 }
 
 #[inline]
-fn terms(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<Terms> {
-    let q = parts(p, r)?;
+fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
     let len = q.n.length();
     let chord = 0.5 * len;
     let target = FOUR_PI * r.share;
@@ -245,6 +277,17 @@ impl Terms {
         (dc, dchord, dsph)
     }
 
+    /// [`Terms::corner`] for corner 0, with `p[1] x p[2]` given.
+    #[inline]
+    fn corner_first(&self, p: &[DVec3; 3], r: &FaceRef, cross: DVec3) -> (DVec3, DVec3, DVec3) {
+        let e = self.q.e;
+        let dc = 2.0 * r.cot[1] * e[1] - 2.0 * r.cot[2] * e[2];
+        let dchord = 0.5 * self.nh.cross(e[0]);
+        let (num, den) = (self.q.num, self.q.den);
+        let dsph = 2.0 / (num * num + den * den) * (den * cross - num * (p[1] + p[2]));
+        (dc, dchord, dsph)
+    }
+
     /// The energy's gradient from the derivatives of [`Terms::corner`].
     #[inline]
     fn gradient(&self, (dc, dchord, dsph): (DVec3, DVec3, DVec3)) -> DVec3 {
@@ -260,7 +303,17 @@ impl Terms {
 /// the face is not positively oriented or has no area.
 #[inline]
 pub fn face_energy(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> f64 {
-    terms(p, r, w).map_or(f64::INFINITY, |t| t.energy)
+    parts(p, r)
+        .and_then(|q| terms(q, r, w))
+        .map_or(f64::INFINITY, |t| t.energy)
+}
+
+/// [`face_energy`] of the face `(q, o.a, o.b)`.
+#[inline]
+pub fn face_energy_at(q: DVec3, o: &Opposite, r: &FaceRef, w: Weights) -> f64 {
+    parts_at(q, o, r)
+        .and_then(|p| terms(p, r, w))
+        .map_or(f64::INFINITY, |t| t.energy)
 }
 
 /// The energy of a face and its (Euclidean) gradient with respect to each
@@ -268,7 +321,7 @@ pub fn face_energy(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> f64 {
 /// where the energy is infinite.
 #[inline]
 pub fn face_gradient(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> Option<(f64, [DVec3; 3])> {
-    let t = terms(p, r, w)?;
+    let t = terms(parts(p, r)?, r, w)?;
     let g = [0, 1, 2].map(|i| t.gradient(t.corner(p, r, i)));
     Some((t.energy, g))
 }
@@ -288,8 +341,22 @@ pub fn face_newton_first(
     t1: DVec3,
     t2: DVec3,
 ) -> Option<(f64, DVec3, [f64; 3])> {
-    let t = terms(p, r, w)?;
-    let (dc, da, ds) = t.corner(p, r, 0);
+    face_newton_at(p[0], &Opposite::new(p[1], p[2], r), r, w, t1, t2)
+}
+
+/// [`face_newton_first`] of the face `(q, o.a, o.b)`.
+#[inline]
+pub fn face_newton_at(
+    q: DVec3,
+    o: &Opposite,
+    r: &FaceRef,
+    w: Weights,
+    t1: DVec3,
+    t2: DVec3,
+) -> Option<(f64, DVec3, [f64; 3])> {
+    let p = [q, o.a, o.b];
+    let t = terms(parts_at(q, o, r)?, r, w)?;
+    let (dc, da, ds) = t.corner_first(&p, r, o.cross);
     let (chord, c) = (t.chord, t.q.c);
     // The same gradient as [`Terms::gradient`], grouped by term.
     let dm = dc / (4.0 * chord) - c * da / (4.0 * chord * chord);

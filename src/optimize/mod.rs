@@ -161,16 +161,16 @@ fn step_vertex<T: Topology>(
     for &f in topo.faces_of(v) {
         let t = topo.tri(f);
         let i = corner_of(t, v);
-        star.push(StarFace {
-            a: t[(i + 1) % 3],
-            b: t[(i + 2) % 3],
-            r: refs[f as usize].rotated(i),
-        });
+        star.push(StarFace::new(
+            sphere[t[(i + 1) % 3] as usize],
+            sphere[t[(i + 2) % 3] as usize],
+            refs[f as usize].rotated(i),
+        ));
     }
     if star.is_empty() {
         return None;
     }
-    vertex_step(sphere[v as usize], star, sphere, w)
+    vertex_step(sphere[v as usize], star, w)
 }
 
 /// Colour classes of `vertices`: no two vertices of a class share a face

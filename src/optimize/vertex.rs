@@ -13,23 +13,32 @@
 
 use glam::DVec3;
 
-use super::energy::{FaceRef, Weights, face_newton_first};
+use super::energy::{FaceRef, Opposite, Weights, face_energy_at, face_newton_at};
 use super::guard::{positive, unit};
 
-/// One face `(v, a, b)` of a star: the opposite edge and the reference,
-/// rotated so that its first corner is `v`.
+/// One face `(v, a, b)` of a star: the reference, rotated so that its
+/// first corner is `v`, and the opposite edge (its positions and what the
+/// energy needs of them, [`Opposite`]).
 #[derive(Clone, Copy, Debug)]
 pub struct StarFace {
-    pub a: u32,
-    pub b: u32,
     pub r: FaceRef,
+    pub o: Opposite,
+}
+
+impl StarFace {
+    #[inline]
+    pub fn new(a: DVec3, b: DVec3, r: FaceRef) -> StarFace {
+        StarFace {
+            o: Opposite::new(a, b, &r),
+            r,
+        }
+    }
 }
 
 /// Every face of the star positive with its vertex at `q` (exact).
 #[inline]
-fn star_positive(q: DVec3, star: &[StarFace], sphere: &[DVec3]) -> bool {
-    star.iter()
-        .all(|f| positive(q, sphere[f.a as usize], sphere[f.b as usize]))
+fn star_positive(q: DVec3, star: &[StarFace]) -> bool {
+    star.iter().all(|f| positive(q, f.o.a, f.o.b))
 }
 
 /// The star's energy with `v` at `q`, or some value above `limit` once
@@ -37,11 +46,10 @@ fn star_positive(q: DVec3, star: &[StarFace], sphere: &[DVec3]) -> bool {
 /// full sum would be above it too: the caller's comparison with `limit`
 /// comes out the same, for fewer faces evaluated).
 #[inline]
-fn star_energy(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights, limit: f64) -> f64 {
+fn star_energy(q: DVec3, star: &[StarFace], w: Weights, limit: f64) -> f64 {
     let mut e = 0.0;
     for f in star {
-        let p = [q, sphere[f.a as usize], sphere[f.b as usize]];
-        e += super::energy::face_energy(&p, &f.r, w);
+        e += face_energy_at(q, &f.o, &f.r, w);
         if e > limit {
             break;
         }
@@ -61,18 +69,18 @@ const JUMP_ABOVE: f64 = 4.0;
 /// closes two faces of the fan), along the great circle: the first of the
 /// full, half and quarter steps that lowers the star's energy and passes
 /// the exact check.
-fn jump(q: DVec3, e0: f64, star: &[StarFace], sphere: &[DVec3], w: Weights) -> Option<DVec3> {
+fn jump(q: DVec3, e0: f64, star: &[StarFace], w: Weights) -> Option<DVec3> {
     let mut c = DVec3::ZERO;
     for f in star {
-        c += sphere[f.a as usize] + sphere[f.b as usize];
+        c += f.o.a + f.o.b;
     }
     let target = unit(c)?;
     let mut t = 1.0;
     for _ in 0..3 {
         if let Some(qn) = unit(q + t * (target - q))
             && qn != q
-            && star_energy(qn, star, sphere, w, e0) < e0
-            && star_positive(qn, star, sphere)
+            && star_energy(qn, star, w, e0) < e0
+            && star_positive(qn, star)
         {
             return Some(qn);
         }
@@ -88,19 +96,18 @@ const HALVINGS: u32 = 12;
 /// star positive). Returns the new position, which passed the exact check
 /// of every face of the star, or `None` when no step of the line search
 /// both decreased the energy and passed the check.
-pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) -> Option<DVec3> {
+pub fn vertex_step(q: DVec3, star: &[StarFace], w: Weights) -> Option<DVec3> {
     let (t1, t2) = q.any_orthonormal_pair();
     let (mut e0, mut g, mut h) = (0.0, DVec3::ZERO, [0.0; 3]);
     let mut near = f64::INFINITY;
     for f in star {
-        let (pa, pb) = (sphere[f.a as usize], sphere[f.b as usize]);
-        let (fe, fg, fh) = face_newton_first(&[q, pa, pb], &f.r, w, t1, t2)?;
+        let (fe, fg, fh) = face_newton_at(q, &f.o, &f.r, w, t1, t2)?;
         e0 += fe;
         g += fg;
         for i in 0..3 {
             h[i] += fh[i];
         }
-        near = near.min((pa - q).length_squared());
+        near = near.min((f.o.a - q).length_squared());
     }
     let g2 = [g.dot(t1), g.dot(t2)];
     if !(g2[0] * g2[0] + g2[1] * g2[1] > 0.0) || !e0.is_finite() {
@@ -114,7 +121,7 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
         .map(|f| f.r.share * (w.angle + w.area + w.product))
         .sum();
     if e0 > JUMP_ABOVE * least
-        && let Some(q) = jump(q, e0, star, sphere, w)
+        && let Some(q) = jump(q, e0, star, w)
     {
         return Some(q);
     }
@@ -155,7 +162,7 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
     // The kernel bound: det(q + t d, a, b) > 0 for t below each face's root.
     let mut t_max = f64::INFINITY;
     for f in star {
-        let n = sphere[f.a as usize].cross(sphere[f.b as usize]);
+        let n = f.o.cross;
         let rate = d.dot(n);
         if rate < 0.0 {
             t_max = t_max.min(q.dot(n) / -rate);
@@ -167,8 +174,8 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], sphere: &[DVec3], w: Weights) ->
             && qn != q
         {
             let limit = e0 + 1e-4 * t * slope;
-            let e = star_energy(qn, star, sphere, w, limit);
-            if e <= limit && star_positive(qn, star, sphere) {
+            let e = star_energy(qn, star, w, limit);
+            if e <= limit && star_positive(qn, star) {
                 return Some(qn);
             }
         }
