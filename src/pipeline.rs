@@ -30,7 +30,8 @@ use crate::options::{Method, Options};
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
 use crate::reinsert::{
-    ReinsertOptions, coarse_area_weight, reinsert_with, retry_coarse_area_weight,
+    ReinsertOptions, SPREAD_AREA_WEIGHT, coarse_area_weight, reinsert_with,
+    retry_coarse_area_weight,
 };
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
@@ -237,8 +238,9 @@ fn simplify_normalized(
 /// ring thinner than the rounding of a unit vector, where a long thin part
 /// was crushed while the mesh was coarse), steps 2 to 5 run again, with
 /// the options of the earlier releases ([`ReinsertOptions::previous`]),
-/// then once more with more area and more iterations at the coarse levels
-/// ([`ReinsertOptions::retry`]); a map that succeeds the first time is
+/// then with more area and more iterations at the coarse levels
+/// ([`ReinsertOptions::retry`]), and last with the levels at the authalic
+/// weight ([`ReinsertOptions::spread`]); a map that succeeds the first time is
 /// the same as without the later attempts. Steps 2 to 4 are
 /// deterministic, so they give the same coarse mesh again; they are rerun
 /// rather than kept, so that an attempt's buffers are freed before the
@@ -263,6 +265,7 @@ fn curvature_method(
         ReinsertOptions::for_area_weight(w),
         ReinsertOptions::previous(w),
         ReinsertOptions::retry(w),
+        ReinsertOptions::spread(w),
     ];
     let mut failures: Vec<String> = Vec::new();
     let mut positions = None;
@@ -286,14 +289,17 @@ fn curvature_method(
         return crate::error::err(
             Status::DidNotConverge,
             format!(
-                "{last} (after three attempts: the first with the square of the angle \
+                "{last} (after four attempts: the first with the square of the angle \
                  term and area weight {} at the coarse levels, the second as in earlier \
                  releases, the third with area weight {} and more iterations at the \
-                 coarse levels; the first attempt: {}; the second: {})",
+                 coarse levels, the fourth with area weight {} at every level; the first \
+                 attempt: {}; the second: {}; the third: {})",
                 coarse_area_weight(w),
                 retry_coarse_area_weight(w),
+                SPREAD_AREA_WEIGHT.max(w),
                 failures.first().map_or("", |m| m.as_str()),
                 failures.get(1).map_or("", |m| m.as_str()),
+                failures.get(2).map_or("", |m| m.as_str()),
             ),
         );
     };

@@ -204,8 +204,10 @@ impl ReinsertOptions {
     }
 
     /// The options of the pipeline's second attempt at step 5, after the
-    /// first could not place a split: those of the earlier releases (every
-    /// map they made is made again, bit for bit). The levels' energy has
+    /// first could not place a split: those of the earlier releases (up to
+    /// the last bits of the spherical area, which the energy has summed as
+    /// a series for small faces since [`crate::optimize::energy::spherical_area`]
+    /// came in, these are the maps they made). The levels' energy has
     /// no square of the angle term, the coarse levels (below 2000 vertices)
     /// weigh area as the rest, and they run up to 20 iterations for at
     /// most 4000 vertex visits.
@@ -242,6 +244,23 @@ impl ReinsertOptions {
             coarse_iterations: 40,
             ..ReinsertOptions::previous(w)
         }
+    }
+
+    /// The options of the pipeline's fourth and last attempt at step 5,
+    /// after the first three could not place a split, for a map of area
+    /// weight `w`: those of the first attempt for the authalic weight (the
+    /// levels, coarse and fine, weigh area at least [`SPREAD_AREA_WEIGHT`]);
+    /// the final phase keeps the map's own weight. Of all the options
+    /// tried, these spread a long thin part the most while the mesh is
+    /// coarse (`tube_study --large` has certified every tube at area weight
+    /// 0.97 with them), at the cost of the map's angles.
+    ///
+    /// Measured: a change in the last bits of the spherical area (its
+    /// series for small faces) made the balanced map of the small 10^3
+    /// straight tube refused by the first three attempts (at splits 2284,
+    /// 187 and 1012 of 3184), and these options certified it.
+    pub fn spread(w: f64) -> Self {
+        ReinsertOptions::for_area_weight(w.max(SPREAD_AREA_WEIGHT))
     }
 
     /// Placement only: the `eps` construction (and the rescue, with the
@@ -574,6 +593,9 @@ fn optimize_level(
     }
     st.moves
 }
+
+/// The least area weight of the levels in [`ReinsertOptions::spread`]: the authalic energy's.
+pub const SPREAD_AREA_WEIGHT: f64 = 0.97;
 
 /// The least area weight of the optimizer at the levels of step 5.
 const MIN_LEVEL_AREA_WEIGHT: f64 = 0.05;

@@ -128,9 +128,9 @@ pub fn solve<V: Field>(
             *z = precondition(v, *r);
             *p = *z;
         });
-    let mut rz = dot(r, z);
+    let (mut rz, mut rr) = (dot(r, z), dot(r, r));
     for _ in 0..iterations {
-        if !(dot(r, r).sqrt() > tolerance * bnorm) {
+        if !(rr.sqrt() > tolerance * bnorm) {
             break;
         }
         apply(p, ap);
@@ -139,17 +139,42 @@ pub fn solve<V: Field>(
             break;
         }
         let alpha = rz / pap;
-        x.par_iter_mut()
-            .with_min_len(MIN_LEN)
-            .zip(r.par_iter_mut())
-            .zip(z.par_iter_mut())
+        // The update and the two dot products of the new residual in one
+        // pass, chunk by chunk: each chunk's sums are those of [`dot`] (the
+        // same terms in the same order), so the values are the same.
+        let (p_ro, ap_ro) = (&*p, &*ap);
+        let partial: Vec<(f64, f64)> = x
+            .par_chunks_mut(CHUNK)
+            .zip(r.par_chunks_mut(CHUNK))
+            .zip(z.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(v, ((x, r), z))| {
-                *x += p[v] * alpha;
-                *r -= ap[v] * alpha;
-                *z = precondition(v, *r);
-            });
-        let rz_next = dot(r, z);
+            .map(|(c, ((xs, rs), zs))| {
+                let base = c * CHUNK;
+                for (i, ((x, r), z)) in xs
+                    .iter_mut()
+                    .zip(rs.iter_mut())
+                    .zip(zs.iter_mut())
+                    .enumerate()
+                {
+                    let v = base + i;
+                    *x += p_ro[v] * alpha;
+                    *r -= ap_ro[v] * alpha;
+                    *z = precondition(v, *r);
+                }
+                (
+                    rs.iter()
+                        .zip(zs.iter())
+                        .map(|(u, v)| u.dot(*v))
+                        .sum::<f64>(),
+                    rs.iter()
+                        .zip(rs.iter())
+                        .map(|(u, v)| u.dot(*v))
+                        .sum::<f64>(),
+                )
+            })
+            .collect();
+        let rz_next: f64 = partial.iter().map(|s| s.0).sum();
+        rr = partial.iter().map(|s| s.1).sum();
         let beta = rz_next / rz;
         rz = rz_next;
         p.par_iter_mut()

@@ -244,7 +244,7 @@ fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
     let len = q.n.length();
     let chord = 0.5 * len;
     let target = FOUR_PI * r.share;
-    let sph = 2.0 * q.num.atan2(q.den);
+    let sph = spherical_area(q.num, q.den);
     let ratio = sph / target;
     let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
     let excess = m - 1.0;
@@ -399,6 +399,33 @@ pub fn face_newton_at(
 
 const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
 
+/// Below this ratio `N / D`, [`spherical_area`] sums the series of the
+/// arc tangent instead of calling `atan2`.
+const SERIES_BELOW: f64 = 0.02;
+
+/// The spherical area `2 atan2(N, D)` of a face from the numerator and
+/// denominator of [`Parts`]. Almost every face of a fine level has `N / D`
+/// far below 1 (a face of a 50,000-vertex map about 3e-5); for those the
+/// series `x - x^3/3 + x^5/5 - x^7/7 + x^9/9` with `x = N / D` is
+/// used: its first omitted term is at most `x^10 / 11 < 1e-18` of `x`
+/// for `x < 0.02`, far below the rounding of a double, and it costs a
+/// fraction of `atan2` (which the profile of nefertiti's map showed at
+/// 10% of the whole run).
+#[inline]
+pub fn spherical_area(num: f64, den: f64) -> f64 {
+    if den > 0.0 && num >= 0.0 && num < SERIES_BELOW * den {
+        let x = num / den;
+        let x2 = x * x;
+        let poly = 1.0 / 9.0;
+        let poly = 1.0 / 7.0 - x2 * poly;
+        let poly = 1.0 / 5.0 - x2 * poly;
+        let poly = 1.0 / 3.0 - x2 * poly;
+        2.0 * (x - x * x2 * poly)
+    } else {
+        2.0 * num.atan2(den)
+    }
+}
+
 /// Area of the chord (planar) triangle.
 pub fn chord_area(p: &[DVec3; 3]) -> f64 {
     0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length()
@@ -478,6 +505,29 @@ mod tests {
             |a: DVec3, b: DVec3| (grad_at(hd * b).dot(a) - grad_at(-hd * b).dot(a)) / (2.0 * hd);
         for (x, y) in [(fd(t1, t1), h[0]), (fd(t1, t2), h[1]), (fd(t2, t2), h[2])] {
             assert!((x - y).abs() < 1e-5 * (1.0 + x.abs()), "{x} {y}");
+        }
+    }
+
+    #[test]
+    fn the_series_of_the_spherical_area_agrees_with_atan2() {
+        // Within two units in the last place of atan2 over the range where
+        // the series is used, and exactly atan2 beyond it.
+        let mut worst: f64 = 0.0;
+        for i in 0..20_000 {
+            let den = 0.5 + (i % 7) as f64;
+            let x = SERIES_BELOW * (i as f64 / 20_000.0).powi(3);
+            let num = x * den;
+            let (a, b) = (spherical_area(num, den), 2.0 * num.atan2(den));
+            if b > 0.0 {
+                worst = worst.max((a - b).abs() / (b * f64::EPSILON));
+            } else {
+                assert_eq!(a, b);
+            }
+        }
+        assert!(worst <= 2.0, "{worst} ulp");
+        for (num, den) in [(0.5, 1.0), (1.0, -0.5), (0.0, -1.0), (1e-300, 1.0)] {
+            let b = 2.0 * f64::atan2(num, den);
+            assert!((spherical_area(num, den) - b).abs() <= 2.0 * f64::EPSILON * b.abs());
         }
     }
 
