@@ -107,7 +107,7 @@ pub struct ReinsertOptions {
     /// At most this many ring neighbours of `removed` also move after each split.
     pub neighbours: u32,
     /// Weight in [0, 1] of the area-equalizing target blended into the
-    /// mean-value target (the area-equalizing target of [`area_target`]).
+    /// mean-value target (the area-equalizing target of [`AreaFit`]).
     pub area_blend: f64,
     /// Halvings of the step in each guarded move.
     pub halvings: u32,
@@ -718,31 +718,29 @@ fn target(
     let pv = shape[v as usize];
     let mut acc = DVec3::ZERO;
     let mut uniform = DVec3::ZERO;
+    // One pass for both targets: each fan face's 3D vectors, lengths and
+    // cross product serve the mean-value weight and the area fit.
+    let mut fit = (blend > 0.0).then(|| AreaFit::new(p));
     for &(a, b) in opp {
         let (sa, sb) = (sphere[a as usize], sphere[b as usize]);
         let ua = shape[a as usize] - pv;
         let ub = shape[b as usize] - pv;
         let (la, lb) = (ua.length(), ub.length());
-        let t = half_tan(ua, ub);
+        let s = ua.cross(ub).length();
+        let t = half_tan(la, lb, s, ua.dot(ub));
         if la > 0.0 && lb > 0.0 {
             acc += (t / la) * sa + (t / lb) * sb;
         }
         uniform += sa;
+        if let Some(f) = &mut fit
+            && !f.add(sa, sb, 0.5 * s)
+        {
+            fit = None;
+        }
     }
     let mvc = unit(acc).or_else(|| unit(uniform))?;
-    if blend > 0.0 {
-        let faces = opp.iter().map(|&(a, b)| {
-            let ua = shape[a as usize] - pv;
-            let ub = shape[b as usize] - pv;
-            (
-                sphere[a as usize],
-                sphere[b as usize],
-                0.5 * ua.cross(ub).length(),
-            )
-        });
-        if let Some(t) = area_target(p, faces) {
-            return unit((1.0 - blend) * mvc + blend * t).or(Some(mvc));
-        }
+    if let Some(t) = fit.and_then(AreaFit::solve) {
+        return unit((1.0 - blend) * mvc + blend * t).or(Some(mvc));
     }
     Some(mvc)
 }
@@ -1331,13 +1329,12 @@ fn rescue(
     }
 }
 
-/// tan(alpha / 2) for the angle alpha between `a` and `b`, bounded for
-/// nearly opposite vectors (and 0 for a zero vector).
+/// tan(alpha / 2) for the angle alpha between two vectors of lengths `la`
+/// and `lb`, with `s` the length of their cross product and `d` their dot
+/// product; bounded for nearly opposite vectors (and 0 for a zero vector).
 #[inline]
-fn half_tan(a: DVec3, b: DVec3) -> f64 {
-    let (la, lb) = (a.length(), b.length());
-    let s = a.cross(b).length();
-    let c = la * lb + a.dot(b);
+fn half_tan(la: f64, lb: f64, s: f64, d: f64) -> f64 {
+    let c = la * lb + d;
     let t = s / c.max(1e-6 * la * lb);
     if t.is_finite() { t } else { 0.0 }
 }
@@ -1346,48 +1343,79 @@ fn half_tan(a: DVec3, b: DVec3) -> f64 {
 /// `(p, a, b)` whose 3D areas are `mu`: in the gnomonic tangent plane at
 /// `p` the fan areas are affine in the vertex position, so the position
 /// whose areas are proportional to `mu` (in least squares) solves a 2x2
-/// system. `None` when a neighbour is not in the open hemisphere of `p` or
-/// the system is singular.
-fn area_target(p: DVec3, faces: impl Iterator<Item = (DVec3, DVec3, f64)>) -> Option<DVec3> {
-    let (e1, e2) = p.any_orthonormal_pair();
-    // In one pass: with c_k twice the fan area of face k at the current
-    // position and g_k its gradient, the wanted change is
-    // c_sum mu_k / mu_sum - c_k; the normal equations need sum g g^T,
-    // sum g mu and sum g c.
-    let (mut c_sum, mut mu_sum) = (0.0, 0.0);
-    let (mut m00, mut m01, mut m11) = (0.0, 0.0, 0.0);
-    let (mut gm0, mut gm1, mut gc0, mut gc1) = (0.0, 0.0, 0.0, 0.0);
-    for (a, b, mu) in faces {
-        let (da, db) = (a.dot(p), b.dot(p));
+/// system. Built one face at a time ([`AreaFit::add`]); no target when a
+/// neighbour is not in the open hemisphere of `p` or the system is
+/// singular.
+///
+/// With `c_k` twice the fan area of face k at the current position and
+/// `g_k` its gradient, the wanted change is `c_sum mu_k / mu_sum - c_k`;
+/// the normal equations need `sum g g^T`, `sum g mu` and `sum g c`.
+struct AreaFit {
+    p: DVec3,
+    e1: DVec3,
+    e2: DVec3,
+    c_sum: f64,
+    mu_sum: f64,
+    m: [f64; 3],
+    gm: [f64; 2],
+    gc: [f64; 2],
+}
+
+impl AreaFit {
+    fn new(p: DVec3) -> AreaFit {
+        let (e1, e2) = p.any_orthonormal_pair();
+        AreaFit {
+            p,
+            e1,
+            e2,
+            c_sum: 0.0,
+            mu_sum: 0.0,
+            m: [0.0; 3],
+            gm: [0.0; 2],
+            gc: [0.0; 2],
+        }
+    }
+
+    /// Adds the face `(p, a, b)` of 3D area `mu`; false when `a` or `b` is
+    /// not in the open hemisphere of `p` (then there is no target).
+    #[inline]
+    fn add(&mut self, a: DVec3, b: DVec3, mu: f64) -> bool {
+        let (da, db) = (a.dot(self.p), b.dot(self.p));
         if !(da > 1e-3 && db > 1e-3) {
-            return None;
+            return false;
         }
         let (ga, gb) = (a / da, b / db);
+        let (e1, e2) = (self.e1, self.e2);
         let (ax, ay, bx, by) = (ga.dot(e1), ga.dot(e2), gb.dot(e1), gb.dot(e2));
         let c = ax * by - ay * bx;
         let (g0, g1) = (ay - by, bx - ax);
-        c_sum += c;
-        mu_sum += mu;
-        m00 += g0 * g0;
-        m01 += g0 * g1;
-        m11 += g1 * g1;
-        gm0 += g0 * mu;
-        gm1 += g1 * mu;
-        gc0 += g0 * c;
-        gc1 += g1 * c;
+        self.c_sum += c;
+        self.mu_sum += mu;
+        self.m[0] += g0 * g0;
+        self.m[1] += g0 * g1;
+        self.m[2] += g1 * g1;
+        self.gm[0] += g0 * mu;
+        self.gm[1] += g1 * mu;
+        self.gc[0] += g0 * c;
+        self.gc[1] += g1 * c;
+        true
     }
-    if !(mu_sum > 0.0 && c_sum > 0.0) {
-        return None;
+
+    fn solve(self) -> Option<DVec3> {
+        if !(self.mu_sum > 0.0 && self.c_sum > 0.0) {
+            return None;
+        }
+        let s = self.c_sum / self.mu_sum;
+        let (r0, r1) = (s * self.gm[0] - self.gc[0], s * self.gm[1] - self.gc[1]);
+        let [m00, m01, m11] = self.m;
+        let det = m00 * m11 - m01 * m01;
+        if !(det.abs() > 1e-300) {
+            return None;
+        }
+        let x = (m11 * r0 - m01 * r1) / det;
+        let y = (m00 * r1 - m01 * r0) / det;
+        unit(self.p + x * self.e1 + y * self.e2)
     }
-    let s = c_sum / mu_sum;
-    let (r0, r1) = (s * gm0 - gc0, s * gm1 - gc1);
-    let det = m00 * m11 - m01 * m01;
-    if !(det.abs() > 1e-300) {
-        return None;
-    }
-    let x = (m11 * r0 - m01 * r1) / det;
-    let y = (m00 * r1 - m01 * r0) / det;
-    unit(p + x * e1 + y * e2)
 }
 
 #[cfg(test)]
