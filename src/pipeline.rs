@@ -261,16 +261,44 @@ fn curvature_method(
     let start = report.clone();
     let t = Instant::now();
     let w = opts.effective_area_weight();
-    let attempts = [
-        ReinsertOptions::for_area_weight(w),
-        ReinsertOptions::previous(w),
-        ReinsertOptions::retry(w),
-        ReinsertOptions::spread(w),
-    ];
+    let mut attempts: Vec<(ReinsertOptions, String)> = Vec::new();
+    for (reinsert, what) in [
+        (
+            ReinsertOptions::for_area_weight(w),
+            format!(
+                "with the square of the angle term and area weight {} at the coarse levels",
+                coarse_area_weight(w)
+            ),
+        ),
+        (
+            ReinsertOptions::previous(w),
+            "as in earlier releases".to_string(),
+        ),
+        (
+            ReinsertOptions::retry(w),
+            format!(
+                "with area weight {} and more iterations at the coarse levels",
+                retry_coarse_area_weight(w)
+            ),
+        ),
+        (
+            ReinsertOptions::spread(w),
+            format!(
+                "with area weight {} at every level",
+                SPREAD_AREA_WEIGHT.max(w)
+            ),
+        ),
+    ] {
+        // An attempt with the options of an earlier one would fail the
+        // same way (authalic maps: the fourth is the first).
+        if attempts.iter().all(|(r, _)| *r != reinsert) {
+            attempts.push((reinsert, what));
+        }
+    }
     let mut failures: Vec<String> = Vec::new();
     let mut positions = None;
     let mut failed = 0.0;
-    for reinsert in &attempts {
+    for (reinsert, _) in &attempts {
         *report = start.clone();
         failed = t.elapsed().as_secs_f64();
         match coarse_to_fine(
@@ -285,23 +313,8 @@ fn curvature_method(
         }
     }
     let Some(mut positions) = positions else {
-        let last = failures.pop().unwrap_or_default();
-        return crate::error::err(
-            Status::DidNotConverge,
-            format!(
-                "{last} (after four attempts: the first with the square of the angle \
-                 term and area weight {} at the coarse levels, the second as in earlier \
-                 releases, the third with area weight {} and more iterations at the \
-                 coarse levels, the fourth with area weight {} at every level; the first \
-                 attempt: {}; the second: {}; the third: {})",
-                coarse_area_weight(w),
-                retry_coarse_area_weight(w),
-                SPREAD_AREA_WEIGHT.max(w),
-                failures.first().map_or("", |m| m.as_str()),
-                failures.get(1).map_or("", |m| m.as_str()),
-                failures.get(2).map_or("", |m| m.as_str()),
-            ),
-        );
+        let what: Vec<&str> = attempts.iter().map(|(_, w)| w.as_str()).collect();
+        return crate::error::err(Status::DidNotConverge, refusal(&what, failures));
     };
     // The reinsertion time includes the attempts that failed.
     report.time_reinsert += failed;
@@ -326,6 +339,26 @@ fn curvature_method(
     report.optimize_iterations = ostats.iterations;
     report.time_relax = t.elapsed().as_secs_f64();
     Ok(positions)
+}
+
+/// The message of step 5's refusal after every attempt failed: the last
+/// attempt's reason first, then each attempt (`what` it did) with its
+/// reason (the last one's: "the reason above").
+fn refusal(what: &[&str], mut failures: Vec<String>) -> String {
+    let last = failures.pop().unwrap_or_default();
+    let each: Vec<String> = what
+        .iter()
+        .enumerate()
+        .map(|(i, what)| match failures.get(i) {
+            Some(m) => format!("attempt {} {what}: {m}", i + 1),
+            None => format!("attempt {} {what}: the reason above", i + 1),
+        })
+        .collect();
+    format!(
+        "{last} (after {} attempts at steps 2 to 5; {})",
+        what.len(),
+        each.join("; ")
+    )
 }
 
 /// Steps 2 to 5: the embedding of the full mesh before the final phase,
@@ -459,4 +492,22 @@ fn projects_validly(local: &[DVec3], tris: &[[u32; 3]]) -> bool {
     let mut projected = local.to_vec();
     project(&mut projected, None);
     invisible_faces(&projected, tris).is_empty() && covering_degree(&projected, tris).0 == 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::refusal;
+
+    #[test]
+    fn a_refusal_names_every_attempt_and_its_reason() {
+        let m = refusal(
+            &["as before", "with more area"],
+            vec!["split 7 failed".into(), "split 9 failed".into()],
+        );
+        assert_eq!(
+            m,
+            "split 9 failed (after 2 attempts at steps 2 to 5; attempt 1 as before: \
+             split 7 failed; attempt 2 with more area: the reason above)"
+        );
+    }
 }
