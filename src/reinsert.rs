@@ -97,7 +97,7 @@ use crate::optimize::{
 };
 use crate::predicates::orient_origin;
 use crate::progress::{Progress, Stage};
-use crate::progressive::{Collapse, ProgressiveMesh};
+use crate::progressive::{Collapse, ProgressiveMesh, SubMesh};
 
 /// Options of [`reinsert_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -342,8 +342,6 @@ struct Work {
     /// The alive vertices, in the order they became alive, and each one's index there.
     alive: Vec<u32>,
     slot: Vec<u32>,
-    /// The optimizer's references of the alive faces (indexed by face).
-    refs: Vec<FaceRef>,
 }
 
 /// [`reinsert`] with every option.
@@ -526,13 +524,14 @@ pub fn reinsert_with(
             }
             renew(pm, sphere, shape, opts, &work, &mut stats, threads);
             stats.levels += 1;
-            level_refs(
+            let sub = pm.extract();
+            let refs = level_refs(
                 pm,
+                &sub,
                 shape,
                 &work.alive,
                 &work.cluster,
                 min_angle,
-                &mut work.refs,
                 threads,
             );
             let w = if work.alive.len() < opts.coarse_below {
@@ -540,7 +539,7 @@ pub fn reinsert_with(
             } else {
                 weights
             };
-            stats.moves += optimize_level(pm, sphere, &work.refs, w, opts, threads);
+            stats.moves += optimize_level(&sub, sphere, &refs, w, opts, threads);
             next_level = grow(work.alive.len());
         }
     }
@@ -561,15 +560,13 @@ pub fn reinsert_with(
 /// (up to `opts.coarse_iterations`, for at most `opts.coarse_work` vertex
 /// visits), where they are cheap and where the area they spread matters most.
 fn optimize_level(
-    pm: &ProgressiveMesh,
+    sub: &SubMesh,
     sphere: &mut [DVec3],
-    refs: &[FaceRef],
+    local_refs: &[FaceRef],
     weights: Weights,
     opts: &ReinsertOptions,
     threads: &Threads,
 ) -> u64 {
-    let sub = pm.extract();
-    let local_refs: Vec<FaceRef> = sub.faces.iter().map(|&f| refs[f as usize]).collect();
     let mut local: Vec<DVec3> = sub.vertices.iter().map(|&v| sphere[v as usize]).collect();
     let extra = (opts.coarse_work / sub.vertices.len().max(1)) as u32;
     let iterations = opts.level_sweeps.max(extra.min(opts.coarse_iterations));
@@ -577,7 +574,7 @@ fn optimize_level(
     let Ok(st) = optimize::optimize_embedding(
         &mut local,
         &mesh,
-        &local_refs,
+        local_refs,
         weights,
         iterations,
         false,
@@ -628,29 +625,30 @@ pub fn retry_coarse_area_weight(w: f64) -> f64 {
     (0.5 * (1.0 + w)).max(0.95)
 }
 
-/// The optimizer's reference of every alive face of the level: the shape
-/// of the triangle of its corners' `shape` positions (cluster centroids),
-/// regularized below `min_angle`, and its share of the input area (the
-/// area its corners' clusters stand for, [`face_target`]; at least a
-/// thousandth of the mean).
+/// The optimizer's reference of every alive face of the level, in the
+/// order of `sub.faces` (the level [`ProgressiveMesh::extract`] gives):
+/// the shape of the triangle of its corners' `shape` positions (cluster
+/// centroids), regularized below `min_angle`, and its share of the input
+/// area (the area its corners' clusters stand for, [`face_target`]; at
+/// least a thousandth of the mean).
 fn level_refs(
     pm: &ProgressiveMesh,
+    sub: &SubMesh,
     shape: &[DVec3],
     alive: &[u32],
     cluster: &[f64],
     min_angle: f64,
-    refs: &mut Vec<FaceRef>,
     threads: &Threads,
-) {
-    refs.resize(pm.face_count(), FaceRef::default());
-    // Every alive face's reference, in parallel and in place; then the
-    // sums over the faces in the order of `alive` (each face from its
-    // least corner), as they always were.
-    threads.run(|| {
-        refs.par_iter_mut().enumerate().for_each(|(f, r)| {
-            if pm.is_face_alive(f as u32) {
-                let t = pm.tri(f as u32);
-                *r = FaceRef {
+) -> Vec<FaceRef> {
+    // Every alive face's reference, in parallel; then the sums over the
+    // faces in the order of `alive` (each face from its least corner), as
+    // they always were.
+    let mut refs: Vec<FaceRef> = threads.run(|| {
+        sub.faces
+            .par_iter()
+            .map(|&f| {
+                let t = pm.tri(f);
+                FaceRef {
                     cot: reference_cots(
                         shape[t[0] as usize],
                         shape[t[1] as usize],
@@ -658,11 +656,14 @@ fn level_refs(
                         min_angle,
                     ),
                     share: face_target(pm, cluster, t),
-                };
-            }
-        })
+                }
+            })
+            .collect()
     });
-    let faces: Vec<u32> = alive
+    // Where each face of the mesh is in `sub.faces` (sorted: extract
+    // lists the alive faces in increasing order).
+    let slot = |f: u32| sub.faces.binary_search(&f).expect("an alive face");
+    let faces: Vec<usize> = alive
         .iter()
         .flat_map(|&v| {
             pm.faces_of(v).iter().copied().filter(move |&f| {
@@ -670,20 +671,22 @@ fn level_refs(
                 t[0].min(t[1]).min(t[2]) == v
             })
         })
+        .map(slot)
         .collect();
-    let total: f64 = faces.iter().map(|&f| refs[f as usize].share).sum();
+    let total: f64 = faces.iter().map(|&i| refs[i].share).sum();
     let floor = 1e-3 * total / faces.len().max(1) as f64;
     let mut sum = 0.0;
-    for &f in &faces {
-        let r = &mut refs[f as usize];
+    for &i in &faces {
+        let r = &mut refs[i];
         r.share = r.share.max(floor);
         sum += r.share;
     }
     if sum > 0.0 {
-        for &f in &faces {
-            refs[f as usize].share /= sum;
+        for &i in &faces {
+            refs[i].share /= sum;
         }
     }
+    refs
 }
 
 fn star_valid(pm: &ProgressiveMesh, sphere: &[DVec3], v: u32) -> bool {
