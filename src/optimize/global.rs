@@ -41,7 +41,8 @@ use super::cg::{MIN_LEN, dot, sum};
 pub struct Global {
     /// Graph Laplacian: the neighbours of each vertex.
     nb: Neighbours,
-    /// Per face: its energy and the gradient at its corners.
+    /// Per face: its energy; the gradient at the corners of a chunk of
+    /// faces ([`energy_and_gradient`]).
     fe: Vec<f64>,
     fg: Vec<[DVec3; 3]>,
     x: Vec<DVec3>,
@@ -64,7 +65,7 @@ impl Global {
         Global {
             nb,
             fe: vec![0.0; tris.len()],
-            fg: vec![[DVec3::ZERO; 3]; tris.len()],
+            fg: Vec::new(),
             x: z.clone(),
             g: z.clone(),
             cg: Buffers::new(n, DVec3::ZERO),
@@ -119,14 +120,13 @@ impl Global {
     ) -> (bool, Energies) {
         let tris = mesh.tris();
         let pos: &[DVec3] = sphere;
-        let e0 = face_gradients(tris, pos, refs, w, &mut self.fe, &mut self.fg);
+        let e0 = energy_and_gradient(mesh, pos, refs, w, &mut self.fe, &mut self.fg, &mut self.g);
         if !e0.is_finite() {
             // A face positive by the exact test but not in floating
             // point: no gradient step can be trusted around it.
             return (false, Energies::INFINITE);
         }
         let e0 = Energies::of(e0, &self.fe, refs);
-        tangent_gradient(mesh, pos, &self.fg, &mut self.g);
         self.solve();
         // The direction: -X, tangent at each vertex.
         self.p
@@ -226,6 +226,59 @@ pub(super) fn face_gradients(
                 None => *e = f64::INFINITY,
             },
         );
+    sum(fe)
+}
+
+/// Faces per chunk of [`energy_and_gradient`].
+const GRADIENT_CHUNK: usize = 16_384;
+
+/// [`face_gradients`] and [`tangent_gradient`] with the faces' gradients
+/// held one chunk of [`GRADIENT_CHUNK`] faces at a time (in `chunk`)
+/// instead of for the whole mesh (72 bytes per face, 115 MB at 1.6M
+/// faces): each chunk's faces in parallel, then added to their corners'
+/// sums in face order. A vertex's faces are listed in increasing order
+/// ([`crate::adjacency::VertexFaces`]), so each vertex sums the same terms
+/// in the same order as [`tangent_gradient`], and the values are the
+/// same. The per-face energies go to `fe`; returns their sum. `g` is only
+/// meaningful when the sum is finite.
+pub(super) fn energy_and_gradient(
+    mesh: &FixedMesh,
+    pos: &[DVec3],
+    refs: &[FaceRef],
+    w: Weights,
+    fe: &mut [f64],
+    chunk: &mut Vec<[DVec3; 3]>,
+    g: &mut [DVec3],
+) -> f64 {
+    let tris = mesh.tris();
+    g.iter_mut().for_each(|x| *x = DVec3::ZERO);
+    for (c, fe) in fe.chunks_mut(GRADIENT_CHUNK).enumerate() {
+        let base = c * GRADIENT_CHUNK;
+        let (tris, refs) = (&tris[base..base + fe.len()], &refs[base..base + fe.len()]);
+        chunk.resize(fe.len(), [DVec3::ZERO; 3]);
+        fe.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .zip(chunk.par_iter_mut())
+            .zip(tris.par_iter().zip(refs.par_iter()))
+            .for_each(
+                |((e, fg), (t, r))| match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
+                    Some((fe, grad)) => {
+                        *e = fe;
+                        *fg = grad;
+                    }
+                    None => *e = f64::INFINITY,
+                },
+            );
+        for (t, fg) in tris.iter().zip(chunk.iter()) {
+            for (&v, d) in t.iter().zip(fg) {
+                g[v as usize] += *d;
+            }
+        }
+    }
+    g.par_iter_mut()
+        .with_min_len(MIN_LEN)
+        .zip(pos.par_iter())
+        .for_each(|(g, q)| *g -= g.dot(*q) * *q);
     sum(fe)
 }
 
