@@ -77,10 +77,16 @@ pub fn capped_sum(x: &[f64], weight: impl Fn(usize) -> f64 + Sync, cap: f64) -> 
 pub fn dot<V: Field>(a: &[V], b: &[V]) -> f64 {
     a.par_chunks(CHUNK)
         .zip(b.par_chunks(CHUNK))
-        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>())
+        .map(|(x, y)| chunk_dot(x, y))
         .collect::<Vec<f64>>()
         .iter()
         .sum()
+}
+
+/// The dot product of one chunk of [`dot`], in order.
+#[inline]
+fn chunk_dot<V: Field>(x: &[V], y: &[V]) -> f64 {
+    x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>()
 }
 
 /// The solver's work vectors (one entry per vertex each).
@@ -161,16 +167,7 @@ pub fn solve<V: Field>(
                     *r -= ap_ro[v] * alpha;
                     *z = precondition(v, *r);
                 }
-                (
-                    rs.iter()
-                        .zip(zs.iter())
-                        .map(|(u, v)| u.dot(*v))
-                        .sum::<f64>(),
-                    rs.iter()
-                        .zip(rs.iter())
-                        .map(|(u, v)| u.dot(*v))
-                        .sum::<f64>(),
-                )
+                (chunk_dot(rs, zs), chunk_dot(rs, rs))
             })
             .collect();
         let rz_next: f64 = partial.iter().map(|s| s.0).sum();

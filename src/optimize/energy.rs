@@ -268,23 +268,26 @@ impl Terms {
     #[inline]
     fn corner(&self, p: &[DVec3; 3], r: &FaceRef, i: usize) -> (DVec3, DVec3, DVec3) {
         let (j, l) = ((i + 1) % 3, (i + 2) % 3);
+        self.corner_with(p, r, i, p[j].cross(p[l]))
+    }
+
+    /// [`Terms::corner`] with the cross product of the two other corners
+    /// (`p[i + 1] x p[i + 2]`) given.
+    #[inline]
+    fn corner_with(
+        &self,
+        p: &[DVec3; 3],
+        r: &FaceRef,
+        i: usize,
+        cross: DVec3,
+    ) -> (DVec3, DVec3, DVec3) {
+        let (j, l) = ((i + 1) % 3, (i + 2) % 3);
         let e = self.q.e;
         // e[j] = p_i - p_l, e[l] = p_j - p_i.
         let dc = 2.0 * r.cot[j] * e[j] - 2.0 * r.cot[l] * e[l];
         let dchord = 0.5 * self.nh.cross(e[i]);
         let (num, den) = (self.q.num, self.q.den);
-        let dsph = 2.0 / (num * num + den * den) * (den * p[j].cross(p[l]) - num * (p[j] + p[l]));
-        (dc, dchord, dsph)
-    }
-
-    /// [`Terms::corner`] for corner 0, with `p[1] x p[2]` given.
-    #[inline]
-    fn corner_first(&self, p: &[DVec3; 3], r: &FaceRef, cross: DVec3) -> (DVec3, DVec3, DVec3) {
-        let e = self.q.e;
-        let dc = 2.0 * r.cot[1] * e[1] - 2.0 * r.cot[2] * e[2];
-        let dchord = 0.5 * self.nh.cross(e[0]);
-        let (num, den) = (self.q.num, self.q.den);
-        let dsph = 2.0 / (num * num + den * den) * (den * cross - num * (p[1] + p[2]));
+        let dsph = 2.0 / (num * num + den * den) * (den * cross - num * (p[j] + p[l]));
         (dc, dchord, dsph)
     }
 
@@ -356,7 +359,7 @@ pub fn face_newton_at(
 ) -> Option<(f64, DVec3, [f64; 3])> {
     let p = [q, o.a, o.b];
     let t = terms(parts_at(q, o, r)?, r, w)?;
-    let (dc, da, ds) = t.corner_first(&p, r, o.cross);
+    let (dc, da, ds) = t.corner_with(&p, r, 0, o.cross);
     let (chord, c) = (t.chord, t.q.c);
     // The same gradient as [`Terms::gradient`], grouped by term.
     let dm = dc / (4.0 * chord) - c * da / (4.0 * chord * chord);

@@ -213,6 +213,21 @@ pub(super) fn face_gradients(
     fe: &mut [f64],
     fg: &mut [[DVec3; 3]],
 ) -> f64 {
+    fill_face_gradients(tris, pos, refs, w, fe, fg);
+    sum(fe)
+}
+
+/// The energy of each face of `tris` at `pos` into `fe` (infinite where
+/// it is not positive) and its gradient at the corners into `fg` (left as
+/// it was where the energy is infinite), in parallel.
+fn fill_face_gradients(
+    tris: &[[u32; 3]],
+    pos: &[DVec3],
+    refs: &[FaceRef],
+    w: Weights,
+    fe: &mut [f64],
+    fg: &mut [[DVec3; 3]],
+) {
     fe.par_iter_mut()
         .with_min_len(MIN_LEN)
         .zip(fg.par_iter_mut())
@@ -226,7 +241,6 @@ pub(super) fn face_gradients(
                 None => *e = f64::INFINITY,
             },
         );
-    sum(fe)
 }
 
 /// Faces per chunk of [`energy_and_gradient`].
@@ -256,19 +270,7 @@ pub(super) fn energy_and_gradient(
         let base = c * GRADIENT_CHUNK;
         let (tris, refs) = (&tris[base..base + fe.len()], &refs[base..base + fe.len()]);
         chunk.resize(fe.len(), [DVec3::ZERO; 3]);
-        fe.par_iter_mut()
-            .with_min_len(MIN_LEN)
-            .zip(chunk.par_iter_mut())
-            .zip(tris.par_iter().zip(refs.par_iter()))
-            .for_each(
-                |((e, fg), (t, r))| match face_gradient(&t.map(|v| pos[v as usize]), r, w) {
-                    Some((fe, grad)) => {
-                        *e = fe;
-                        *fg = grad;
-                    }
-                    None => *e = f64::INFINITY,
-                },
-            );
+        fill_face_gradients(tris, pos, refs, w, fe, chunk);
         for (t, fg) in tris.iter().zip(chunk.iter()) {
             for (&v, d) in t.iter().zip(fg) {
                 g[v as usize] += *d;
