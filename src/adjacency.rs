@@ -116,6 +116,10 @@ impl Neighbours {
         Neighbours { offsets, nbrs }
     }
 
+    pub fn vertex_count(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
     /// The neighbours of `v`.
     #[inline]
     pub fn of(&self, v: u32) -> &[u32] {

@@ -342,6 +342,8 @@ struct Work {
     /// The alive vertices, in the order they became alive, and each one's index there.
     alive: Vec<u32>,
     slot: Vec<u32>,
+    /// Per face of the mesh, its index in the current level's faces ([`level_refs`]).
+    face_slot: Vec<u32>,
 }
 
 /// [`reinsert`] with every option.
@@ -519,12 +521,14 @@ pub fn reinsert_with(
         }
         debug_assert!(star_valid(pm, sphere, r) && star_valid(pm, sphere, k));
         if opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level {
+            // The level's faces first (the centring and the re-embedding
+            // move vertices only): the centring then visits them alone.
+            let sub = pm.extract();
             if opts.mobius {
-                stats.centrings += mobius_center(pm, sphere, &mut work, threads) as u64;
+                stats.centrings += mobius_center(pm, &sub.faces, sphere, &mut work, threads) as u64;
             }
             renew(pm, sphere, shape, opts, &work, &mut stats, threads);
             stats.levels += 1;
-            let sub = pm.extract();
             let refs = level_refs(
                 pm,
                 &sub,
@@ -532,6 +536,7 @@ pub fn reinsert_with(
                 &work.alive,
                 &work.cluster,
                 min_angle,
+                &mut work.face_slot,
                 threads,
             );
             let w = if work.alive.len() < opts.coarse_below {
@@ -544,7 +549,8 @@ pub fn reinsert_with(
         }
     }
     if opts.mobius && stats.splits > 0 {
-        stats.centrings += mobius_center(pm, sphere, &mut work, threads) as u64;
+        let faces = alive_faces(pm);
+        stats.centrings += mobius_center(pm, &faces, sphere, &mut work, threads) as u64;
     }
     let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
     renew(pm, sphere, shape, opts, &work, &mut stats, threads);
@@ -638,6 +644,7 @@ fn level_refs(
     alive: &[u32],
     cluster: &[f64],
     min_angle: f64,
+    slot: &mut Vec<u32>,
     threads: &Threads,
 ) -> Vec<FaceRef> {
     // Every alive face's reference, in parallel; then the sums over the
@@ -660,9 +667,13 @@ fn level_refs(
             })
             .collect()
     });
-    // Where each face of the mesh is in `sub.faces` (sorted: extract
-    // lists the alive faces in increasing order).
-    let slot = |f: u32| sub.faces.binary_search(&f).expect("an alive face");
+    // Where each face of the level is in `sub.faces` (`slot` has one
+    // entry per face of the mesh, set for the level's faces here).
+    slot.resize(pm.face_count(), u32::MAX);
+    for (i, &f) in sub.faces.iter().enumerate() {
+        slot[f as usize] = i as u32;
+    }
+    let slot: &[u32] = slot;
     let faces: Vec<usize> = alive
         .iter()
         .flat_map(|&v| {
@@ -671,7 +682,7 @@ fn level_refs(
                 t[0].min(t[1]).min(t[2]) == v
             })
         })
-        .map(slot)
+        .map(|f| slot[f as usize] as usize)
         .collect();
     let total: f64 = faces.iter().map(|&i| refs[i].share).sum();
     let floor = 1e-3 * total / faces.len().max(1) as f64;
@@ -838,20 +849,20 @@ fn face_target(pm: &ProgressiveMesh, cluster: &[f64], t: [u32; 3]) -> f64 {
 /// `m` to the origin spreads that cap out again. Applied only when every
 /// alive face stays positive (exact check on the rounded result), with `m`
 /// halved up to 8 times otherwise.
+/// `faces` are the alive faces of `pm` in increasing order ([`alive_faces`]).
 fn mobius_center(
     pm: &ProgressiveMesh,
+    faces: &[u32],
     sphere: &mut [DVec3],
     work: &mut Work,
     threads: &Threads,
 ) -> bool {
     let (mut m, mut total) = (DVec3::ZERO, 0.0);
-    for f in 0..pm.face_count() as u32 {
-        if pm.is_face_alive(f) {
-            let t = pm.tri(f);
-            let w = face_target(pm, &work.cluster, t);
-            m += w * (sphere[t[0] as usize] + sphere[t[1] as usize] + sphere[t[2] as usize]);
-            total += 3.0 * w;
-        }
+    for &f in faces {
+        let t = pm.tri(f);
+        let w = face_target(pm, &work.cluster, t);
+        m += w * (sphere[t[0] as usize] + sphere[t[1] as usize] + sphere[t[2] as usize]);
+        total += 3.0 * w;
     }
     if !(total > 0.0) {
         return false;
@@ -860,16 +871,25 @@ fn mobius_center(
     if !(a.length() > 1e-3 && a.length() < 0.9) {
         return false;
     }
-    mobius_apply(pm, sphere, work, a, NO_SKIP, 8, threads)
+    mobius_apply(pm, faces, sphere, work, a, NO_SKIP, 8, threads)
+}
+
+/// The alive faces of `pm`, in increasing order.
+fn alive_faces(pm: &ProgressiveMesh) -> Vec<u32> {
+    (0..pm.face_count() as u32)
+        .filter(|&f| pm.is_face_alive(f))
+        .collect()
 }
 
 /// Applies to every alive vertex the hyperbolic translation of the ball
 /// that sends `a` (|a| < 1) to the origin (it maps the sphere onto itself,
 /// preserving angles), if every alive face but those in `skip` stays
 /// positive (exact check); else retries with `a` halved, at most `halvings`
-/// times. Returns whether it applied one.
+/// times. Returns whether it applied one. `faces` are the alive faces of
+/// `pm` ([`alive_faces`]).
 fn mobius_apply(
     pm: &ProgressiveMesh,
+    faces: &[u32],
     sphere: &mut [DVec3],
     work: &mut Work,
     mut a: DVec3,
@@ -895,8 +915,8 @@ fn mobius_apply(
                 });
             let moved: &[DVec3] = moved;
             moved.par_iter().all(|p| p.is_finite())
-                && (0..pm.face_count() as u32).into_par_iter().all(|f| {
-                    if !pm.is_face_alive(f) || f == skip[0] || f == skip[1] {
+                && faces.par_iter().all(|&f| {
+                    if f == skip[0] || f == skip[1] {
                         return true;
                     }
                     let t = pm.tri(f).map(|v| moved[slot[v as usize] as usize]);
@@ -1093,7 +1113,8 @@ fn place(
         if attempt >= 4 {
             sphere[r] = sphere[k];
             let t = [0.9, 0.99, 0.999][(attempt - 4) as usize];
-            if mobius_apply(pm, sphere, work, t * sphere[k], c.dead, 0, threads) {
+            let faces = alive_faces(pm);
+            if mobius_apply(pm, &faces, sphere, work, t * sphere[k], c.dead, 0, threads) {
                 stats.zooms += 1;
             }
         } else if attempt > 0 {
@@ -1715,8 +1736,10 @@ mod tests {
         let mut sphere = pos.clone();
         let threads = Threads::new(2).unwrap();
         // Crowd: the translation sending -0.6 z to the origin pushes mass toward +z.
+        let faces = alive_faces(&pm);
         assert!(mobius_apply(
             &pm,
+            &faces,
             &mut sphere,
             &mut work,
             DVec3::new(0.0, 0.0, -0.6),
@@ -1728,7 +1751,7 @@ mod tests {
         let crowded = mass_z(&sphere);
         assert!(crowded > 0.3, "{crowded}");
         for _ in 0..5 {
-            mobius_center(&pm, &mut sphere, &mut work, &threads);
+            mobius_center(&pm, &faces, &mut sphere, &mut work, &threads);
         }
         let after = mass_z(&sphere);
         assert!(after.abs() < 0.01, "{crowded} -> {after}");

@@ -37,10 +37,9 @@ const HALVINGS: u32 = 10;
 
 use super::cg::{MIN_LEN, dot, sum};
 
-/// Buffers and the state that carries from one step to the next.
+/// Buffers and the state that carries from one step to the next (the
+/// graph Laplacian is the mesh's neighbours, [`FixedMesh::neighbours`]).
 pub struct Global {
-    /// Graph Laplacian: the neighbours of each vertex.
-    nb: Neighbours,
     /// Per face: its energy; the gradient at the corners of a chunk of
     /// faces ([`energy_and_gradient`]).
     fe: Vec<f64>,
@@ -56,14 +55,11 @@ pub struct Global {
 }
 
 impl Global {
-    /// The buffers for `mesh`, and its graph Laplacian (the neighbours of
-    /// each vertex, [`Neighbours`]).
+    /// The buffers for `mesh`.
     pub fn new(mesh: &FixedMesh) -> Global {
         let (n, tris) = (mesh.vertex_count(), mesh.tris());
-        let nb = Neighbours::new(mesh.vertex_faces(), tris);
         let z = vec![DVec3::ZERO; n];
         Global {
-            nb,
             fe: vec![0.0; tris.len()],
             fg: Vec::new(),
             x: z.clone(),
@@ -92,8 +88,8 @@ impl Global {
 
     /// Solves `(L + eps I) x = g` by Jacobi-preconditioned conjugate
     /// gradients, from the previous solution.
-    fn solve(&mut self) {
-        let (offsets, nbrs) = (self.nb.offsets(), self.nb.flat());
+    fn solve(&mut self, nb: &Neighbours) {
+        let (offsets, nbrs) = (nb.offsets(), nb.flat());
         let diag = |v: usize| (offsets[v + 1] - offsets[v]) as f64 + EPS;
         cg::solve(
             |x, y| Self::apply(offsets, nbrs, x, y),
@@ -127,7 +123,7 @@ impl Global {
             return (false, Energies::INFINITE);
         }
         let e0 = Energies::of(e0, &self.fe, refs);
-        self.solve();
+        self.solve(mesh.neighbours());
         // The direction: -X, tangent at each vertex.
         self.p
             .par_iter_mut()

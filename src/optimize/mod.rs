@@ -39,7 +39,7 @@ pub mod vertex;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::adjacency::VertexFaces;
+use crate::adjacency::{Neighbours, VertexFaces};
 use crate::error::Result;
 use crate::progress::{Progress, Stage};
 use crate::progressive::ProgressiveMesh;
@@ -103,18 +103,20 @@ impl Topology for ProgressiveMesh {
     }
 }
 
-/// A fixed mesh: its triangles and, per vertex, the faces around it (compressed rows).
+/// A fixed mesh: its triangles and, per vertex, the faces around it and
+/// its neighbours (compressed rows), built once for every phase that runs
+/// on it (the colouring, the global step's Laplacian).
 pub struct FixedMesh<'a> {
     tris: &'a [[u32; 3]],
     faces: VertexFaces,
+    nb: Neighbours,
 }
 
 impl<'a> FixedMesh<'a> {
     pub fn new(n: usize, tris: &'a [[u32; 3]]) -> Self {
-        FixedMesh {
-            tris,
-            faces: VertexFaces::new(n, tris),
-        }
+        let faces = VertexFaces::new(n, tris);
+        let nb = Neighbours::new(&faces, tris);
+        FixedMesh { tris, faces, nb }
     }
 }
 
@@ -128,6 +130,10 @@ impl<'a> FixedMesh<'a> {
     /// The faces around each vertex.
     pub fn vertex_faces(&self) -> &VertexFaces {
         &self.faces
+    }
+    /// The neighbours of each vertex (sorted).
+    pub fn neighbours(&self) -> &Neighbours {
+        &self.nb
     }
 }
 
@@ -173,23 +179,23 @@ fn step_vertex<T: Topology>(
     vertex_step(sphere[v as usize], star, w)
 }
 
-/// Colour classes of `vertices`: no two vertices of a class share a face
-/// (greedy colouring in the order given). The steps of the vertices of a
-/// class are independent of each other, so a class can move in parallel
-/// and the result is the same for any number of threads.
-pub fn colour_classes<T: Topology>(topo: &T, n: usize, vertices: &[u32]) -> Vec<Vec<u32>> {
-    let mut colour = vec![u32::MAX; n];
+/// Colour classes of the distinct `vertices` of a mesh with neighbours
+/// `nb`: no two vertices of a class share a face (greedy colouring in the
+/// order given; in a triangle mesh two vertices share a face only if they
+/// are neighbours). The steps of the vertices of a class are independent
+/// of each other, so a class can move in parallel and the result is the
+/// same for any number of threads.
+pub fn colour_classes(nb: &Neighbours, vertices: &[u32]) -> Vec<Vec<u32>> {
+    let mut colour = vec![u32::MAX; nb.vertex_count()];
     let mut classes: Vec<Vec<u32>> = Vec::new();
     let mut used: Vec<bool> = Vec::new();
     for &v in vertices {
         used.clear();
         used.resize(classes.len() + 1, false);
-        for &f in topo.faces_of(v) {
-            for u in topo.tri(f) {
-                let c = colour[u as usize];
-                if c != u32::MAX {
-                    used[c as usize] = true;
-                }
+        for &u in nb.of(v) {
+            let c = colour[u as usize];
+            if c != u32::MAX {
+                used[c as usize] = true;
             }
         }
         let c = used.iter().position(|&x| !x).unwrap_or(classes.len());
@@ -351,7 +357,7 @@ pub fn optimize_embedding(
     let vertices: Vec<u32> = (0..sphere.len() as u32)
         .filter(|&v| !mesh.faces_of(v).is_empty())
         .collect();
-    let classes = colour_classes(mesh, sphere.len(), &vertices);
+    let classes = colour_classes(mesh.neighbours(), &vertices);
     // One of the two global steps, with its buffers.
     let mut step = if newton {
         GlobalStep::Newton(Box::new(newton::Newton::new(mesh)))
@@ -507,7 +513,7 @@ fn crushed_sweeps(
         visits += verts.len();
         // In colour classes, each in parallel: the same moves for any
         // number of threads.
-        let classes = colour_classes(mesh, sphere.len(), &verts);
+        let classes = colour_classes(mesh.neighbours(), &verts);
         moves += threads.run(|| sweep_classes(mesh, &classes, sphere, refs, w, &mut moved));
         // Only faces around the visited vertices can have changed.
         let mut near: Vec<u32> = verts

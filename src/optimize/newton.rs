@@ -343,7 +343,7 @@ impl Newton {
     pub fn new(mesh: &FixedMesh) -> Newton {
         let (n, f) = (mesh.vertex_count(), mesh.tris().len());
         let z2 = vec![DVec2::ZERO; n];
-        let nb = Neighbours::new(mesh.vertex_faces(), mesh.tris());
+        let nb = mesh.neighbours().clone();
         Newton {
             off: vec![[0.0; 4]; nb.flat().len()],
             diag: vec![[0.0; 4]; n],
