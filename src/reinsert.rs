@@ -529,16 +529,7 @@ pub fn reinsert_with(
             }
             renew(pm, sphere, shape, opts, &work, &mut stats, threads);
             stats.levels += 1;
-            let refs = level_refs(
-                pm,
-                &sub,
-                shape,
-                &work.alive,
-                &work.cluster,
-                min_angle,
-                &mut work.face_slot,
-                threads,
-            );
+            let refs = level_refs(pm, &sub, shape, &mut work, min_angle, threads);
             let w = if work.alive.len() < opts.coarse_below {
                 coarse_weights
             } else {
@@ -641,12 +632,17 @@ fn level_refs(
     pm: &ProgressiveMesh,
     sub: &SubMesh,
     shape: &[DVec3],
-    alive: &[u32],
-    cluster: &[f64],
+    work: &mut Work,
     min_angle: f64,
-    slot: &mut Vec<u32>,
     threads: &Threads,
 ) -> Vec<FaceRef> {
+    let Work {
+        alive,
+        cluster,
+        face_slot: slot,
+        ..
+    } = work;
+    let cluster: &[f64] = cluster;
     // Every alive face's reference, in parallel; then the sums over the
     // faces in the order of `alive` (each face from its least corner), as
     // they always were.
@@ -887,6 +883,7 @@ fn alive_faces(pm: &ProgressiveMesh) -> Vec<u32> {
 /// positive (exact check); else retries with `a` halved, at most `halvings`
 /// times. Returns whether it applied one. `faces` are the alive faces of
 /// `pm` ([`alive_faces`]).
+#[allow(clippy::too_many_arguments)]
 fn mobius_apply(
     pm: &ProgressiveMesh,
     faces: &[u32],
