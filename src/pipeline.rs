@@ -178,7 +178,8 @@ pub struct Coarse {
 /// Step 2 alone (what `spherize_simplify` returns): the simplified mesh of
 /// `mesh` under `opts`, in the input's coordinates and winding.
 pub fn simplify_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Result<Coarse> {
-    let (s, pose, _diag) = simplify_normalized(mesh, opts, progress)?;
+    let threads = Threads::new(opts.threads)?;
+    let (s, pose, _diag) = simplify_normalized(mesh, opts, &threads, progress)?;
     let sub = s.pm.extract();
     let k = -mesh.unit_exponent();
     let positions = sub
@@ -207,6 +208,7 @@ pub fn simplify_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
 fn simplify_normalized(
     mesh: &Mesh,
     opts: &Options,
+    threads: &Threads,
     progress: &mut Progress,
 ) -> Result<(Simplified, Pose, f64)> {
     probe_memory(
@@ -227,6 +229,7 @@ fn simplify_normalized(
         &SimplifyOptions {
             max_distance: opts.err * diag,
         },
+        threads,
         progress,
     )?;
     Ok((s, pose, diag))
@@ -391,6 +394,7 @@ fn coarse_to_fine(
         &SimplifyOptions {
             max_distance: opts.err * diag,
         },
+        threads,
         progress,
     )?;
     let mut positions = positions;

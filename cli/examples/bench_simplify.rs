@@ -13,6 +13,9 @@
 //! diagonal (as the pipeline reports them); the counters go to stderr.
 //! `--subdivide K` refines each mesh K times 1-to-4 (midpoints) first, to
 //! make large inputs (nefertiti twice: 799,506 vertices).
+//! `--threads N` runs the setup and the final measurement on N threads
+//! (default 0: one per core; they run on the pool, so the CPU column counts
+//! the collapses alone).
 //! `--check` also measures both distances independently of the library: the
 //! largest exact distance (a BVH over the other mesh) from the points of a
 //! barycentric grid on every face, level 6 on the input, level 12 on the
@@ -23,6 +26,7 @@ use std::time::Instant;
 use glam::DVec3;
 use spherize::mesh::{Mesh, ValidateOptions};
 use spherize::normalize::pca_normalize;
+use spherize::optimize::Threads;
 use spherize::progress::Progress;
 use spherize::shapes;
 use spherize::simplify::{SimplifyOptions, simplify_with_stats};
@@ -82,18 +86,26 @@ fn main() {
     let mut errs = Vec::new();
     let mut subdiv = 0;
     let mut check = false;
+    let mut threads = 0;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--subdivide" => subdiv = args.next().and_then(|s| s.parse().ok()).unwrap_or(1),
             "--err" => errs.push(args.next().and_then(|s| s.parse().ok()).unwrap_or(0.05)),
             "--check" => check = true,
+            "--threads" => {
+                threads = args
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .expect("--threads N")
+            }
             _ => files.push(a),
         }
     }
     if errs.is_empty() {
         errs = vec![0.01, 0.02, 0.05];
     }
+    let pool = Threads::new(threads).expect("threads");
     if files.is_empty() {
         // `../shared` beside the repository (a worktree sits one level deeper).
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -159,6 +171,7 @@ fn main() {
                 &SimplifyOptions {
                     max_distance: err * diag,
                 },
+                &pool,
                 &mut Progress::none(),
             )
             .expect("simplify");

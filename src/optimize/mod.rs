@@ -47,8 +47,9 @@ use crate::progressive::ProgressiveMesh;
 pub use energy::{FaceRef, Weights};
 use vertex::{StarFace, vertex_step};
 
-/// The threads a call's parallel loops run on (step 5, the final phase,
-/// the certificate and the metrics): a pool of its own per call, so that
+/// The threads a call's parallel loops run on (the setup and final
+/// measurement of step 2, step 5, the final phase, the certificate and
+/// the metrics): a pool of its own per call, so that
 /// `threads` is honoured and calls do not share workers. Results never
 /// depend on the number of threads (colour classes, sums in fixed chunks).
 /// Validation stays on the calling thread: it runs before the memory

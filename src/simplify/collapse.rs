@@ -39,11 +39,12 @@ impl<'a> State<'a> {
         itris: &'a [[u32; 3]],
         pm: ProgressiveMesh,
         max_d: f64,
+        threads: &Threads,
     ) -> State<'a> {
         let n = input.len();
         let quad = vertex_quadrics(input, itris);
-        let inp = Input::new(input, itris);
-        let clusters = Clusters::new(&inp, max_d);
+        let inp = Input::new(input, itris, threads);
+        let clusters = Clusters::new(&inp, max_d, threads);
         let filing = Filing::new(&inp, &clusters, max_d);
         let nc = clusters.ccenter.len();
         let changed = (0..n as u32)
@@ -83,17 +84,8 @@ impl<'a> State<'a> {
         // Room for the queue at its largest (the stale entries are dropped
         // past `4 * alive + 1024`, a few pushes later), so that it never
         // reallocates: doubling it was a tenth of the peak memory.
-        let mut entries = Vec::with_capacity(4 * st.mesh.pm.alive_vertices() + HEAP_SLACK);
-        for t in itris {
-            for i in 0..3 {
-                let (a, b) = (t[i], t[(i + 1) % 3]);
-                if a < b {
-                    if let Some(e) = st.queue.entry(&st.quad, &st.mesh.pos, a, b, 0) {
-                        entries.push(e);
-                    }
-                }
-            }
-        }
+        let capacity = 4 * st.mesh.pm.alive_vertices() + HEAP_SLACK;
+        let entries = first_entries(&st.queue, &st.quad, &st.mesh.pos, itris, capacity, threads);
         st.queue.heap = Heap::from_vec(entries);
         st
     }
@@ -309,6 +301,72 @@ impl<'a> State<'a> {
     }
 }
 
+/// The first candidate of every edge, in the order of a walk over the
+/// faces (each edge `(a, b)` at the face where `a < b`), in a vector of
+/// `capacity` or more. The chunks of faces are evaluated in parallel, each
+/// into its own part of the vector, in place: no second copy of the
+/// candidates. An edge without a candidate leaves a placeholder, dropped
+/// afterwards without changing the order of the rest, so the vector is the
+/// same for any number of threads. (The vector is allocated on the calling
+/// thread, as is every buffer of step 2 filled in parallel: glibc serves
+/// each thread from an arena of its own, and what a worker's arena frees
+/// is not reused by the calling thread's later requests.)
+fn first_entries(
+    queue: &Queue,
+    quad: &[Quadric],
+    pos: &[DVec3],
+    itris: &[[u32; 3]],
+    capacity: usize,
+    threads: &Threads,
+) -> Vec<Entry> {
+    let forward = |t: &[u32; 3], i: usize| t[i] < t[(i + 1) % 3];
+    let counts: Vec<usize> = itris
+        .chunks(ENTRY_CHUNK)
+        .map(|ch| {
+            ch.iter()
+                .map(|t| (0..3).filter(|&i| forward(t, i)).count())
+                .sum()
+        })
+        .collect();
+    let total: usize = counts.iter().sum();
+    // a == b marks an edge without a candidate (every candidate has a < b).
+    let none = Entry {
+        cost: 0.0,
+        a: NONE,
+        b: NONE,
+        stamp_stage: 0,
+    };
+    let mut entries = Vec::with_capacity(capacity.max(total));
+    entries.resize(total, none);
+    let mut parts = Vec::with_capacity(counts.len());
+    let mut rest = &mut entries[..];
+    for &c in &counts {
+        let (part, tail) = rest.split_at_mut(c);
+        parts.push(part);
+        rest = tail;
+    }
+    threads.run(|| {
+        itris
+            .par_chunks(ENTRY_CHUNK)
+            .zip(parts)
+            .for_each(|(ch, part)| {
+                let mut k = 0;
+                for t in ch {
+                    for i in 0..3 {
+                        if forward(t, i) {
+                            if let Some(e) = queue.entry(quad, pos, t[i], t[(i + 1) % 3], 0) {
+                                part[k] = e;
+                            }
+                            k += 1;
+                        }
+                    }
+                }
+            })
+    });
+    entries.retain(|e| e.a != e.b);
+    entries
+}
+
 /// The plane quadrics of the input faces around each vertex (weighted by
 /// area), with the regularizer.
 fn vertex_quadrics(input: &[DVec3], itris: &[[u32; 3]]) -> Vec<Quadric> {
@@ -336,19 +394,19 @@ fn vertex_quadrics(input: &[DVec3], itris: &[[u32; 3]]) -> Vec<Quadric> {
 }
 
 impl<'a> Input<'a> {
-    pub(super) fn new(input: &'a [DVec3], itris: &'a [[u32; 3]]) -> Input<'a> {
+    pub(super) fn new(input: &'a [DVec3], itris: &'a [[u32; 3]], threads: &Threads) -> Input<'a> {
         let n = input.len();
         let vt = VertexFaces::new(n, itris);
         // Neighbours: the corner following each vertex in each of its faces
         // (each neighbour once, as the mesh is a closed oriented manifold).
         let vv: Vec<u32> = vt.links(itris).into_iter().map(|l| l[0]).collect();
-        let rho: Vec<f64> = itris
-            .iter()
-            .map(|t| {
+        let mut rho = vec![0.0f64; itris.len()];
+        threads.run(|| {
+            rho.par_iter_mut().zip(itris).for_each(|(r, t)| {
                 let [a, b, c] = t.map(|v| input[v as usize]);
-                covering_radius(a, b, c)
+                *r = covering_radius(a, b, c);
             })
-            .collect();
+        });
         Input {
             input,
             itris,

@@ -23,7 +23,7 @@
 use super::*;
 
 impl Clusters {
-    pub(super) fn new(inp: &Input, max_d: f64) -> Clusters {
+    pub(super) fn new(inp: &Input, max_d: f64, threads: &Threads) -> Clusters {
         let (input, itris, vt, rho) = (inp.input, inp.itris, &inp.vt, &inp.rho);
         let n = input.len();
         let mut rho_v = vec![0.0f64; n];
@@ -41,7 +41,8 @@ impl Clusters {
             .filter(|&v| !vt.of(v).is_empty())
             .map(|v| (key(input[v as usize]), v))
             .collect();
-        keyed.sort_unstable();
+        // (Unique keys, so any sort gives the same order.)
+        threads.run(|| keyed.par_sort_unstable());
         let mut cl = vec![NONE; n];
         let mut cmem_off = vec![0u32];
         for (i, &(k, v)) in keyed.iter().enumerate() {

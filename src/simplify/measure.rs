@@ -13,6 +13,7 @@ pub(super) fn final_input_to_simplified(
     filing: &mut Filing,
     scratch: &mut Scratch,
     mesh: &CoarseMesh,
+    threads: &Threads,
 ) -> f64 {
     // Nothing is being evaluated: make every stamp stale.
     scratch.next_stamp(filing);
@@ -26,29 +27,36 @@ pub(super) fn final_input_to_simplified(
             filing.assign[c as usize]
         }
     };
-    let exact: Vec<f64> = (0..inp.input.len())
-        .map(|p| {
+    // In parallel: the largest of the faces' bounds is the same in any
+    // order (f64::max is exact, and skips NaN in any order).
+    // (`exact` is allocated on the calling thread: see
+    // collapse::first_entries.)
+    let mut exact = vec![0.0f64; inp.input.len()];
+    threads.run(|| {
+        exact.par_iter_mut().enumerate().for_each(|(p, e)| {
             let f = face_of(p);
-            if f == NONE {
-                0.0
-            } else {
-                mesh.geom(f).dist2(inp.input[p]).sqrt()
+            if f != NONE {
+                *e = mesh.geom(f).dist2(inp.input[p]).sqrt();
             }
-        })
-        .collect();
-    let mut worst = 0.0f64;
-    for (t, tri) in inp.itris.iter().enumerate() {
-        let c = tri.map(|q| (face_of(q as usize), exact[q as usize]));
-        let lip = c[0].1.max(c[1].1).max(c[2].1) + inp.rho[t];
-        let faces = FacesAfter {
-            mesh,
-            fd: &filing.fd,
-            scratch,
-        };
-        let (_, conv, _) = faces.triangle_candidates(inp.input, *tri, c, filing.tassign[t], 0.0);
-        worst = worst.max(lip.min(conv));
-    }
-    worst
+        });
+        let exact = &exact;
+        inp.itris
+            .par_iter()
+            .enumerate()
+            .map(|(t, tri)| {
+                let c = tri.map(|q| (face_of(q as usize), exact[q as usize]));
+                let lip = c[0].1.max(c[1].1).max(c[2].1) + inp.rho[t];
+                let faces = FacesAfter {
+                    mesh,
+                    fd: &filing.fd,
+                    scratch,
+                };
+                let (_, conv, _) =
+                    faces.triangle_candidates(inp.input, *tri, c, filing.tassign[t], 0.0);
+                lip.min(conv)
+            })
+            .reduce(|| 0.0, f64::max)
+    })
 }
 
 /// An upper bound of `sup dist(y, input)` over the final coarse surface:
@@ -60,9 +68,10 @@ pub(super) fn final_simplified_to_input(
     mesh: &CoarseMesh,
     fd: &[FaceData],
     max_d: f64,
+    threads: &Threads,
 ) -> f64 {
     // Exact nearest input triangles from a bounding-volume hierarchy.
-    let bvh = TriBvh::new(inp.input, inp.itris);
+    let bvh = TriBvh::new(inp.input, inp.itris, threads);
     let mut scratch = Vec::new();
     let mut stack = Vec::new();
     let tol = 0.02 * max_d;
@@ -153,8 +162,10 @@ impl<'a> TriBvh<'a> {
     /// Built over the triangles sorted by the Morton code of their centroid
     /// (a linear BVH: one sort of 64-bit keys, then halving the sorted
     /// range; the boxes come bottom-up from the leaves). Its shape only
-    /// affects the speed of the exact queries, not their distances.
-    pub(super) fn new(p: &'a [DVec3], t: &'a [[u32; 3]]) -> Self {
+    /// affects the speed of the exact queries, not their distances. The
+    /// keys are computed and sorted on `threads` (unique keys: the same
+    /// order for any number of threads).
+    pub(super) fn new(p: &'a [DVec3], t: &'a [[u32; 3]], threads: &Threads) -> Self {
         let cent = |f: &[u32; 3]| (p[f[0] as usize] + p[f[1] as usize] + p[f[2] as usize]) / 3.0;
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for f in t {
@@ -172,16 +183,21 @@ impl<'a> TriBvh<'a> {
             x = (x | x << 4) & 0x10c30c30c30c30c3;
             (x | x << 2) & 0x1249249249249249
         };
-        let mut keyed: Vec<(u64, u32)> = t
-            .iter()
-            .enumerate()
-            .map(|(i, f)| {
-                let q = ((cent(f) - lo) * scale).max(DVec3::ZERO);
-                let code = spread(q.x as u64) | spread(q.y as u64) << 1 | spread(q.z as u64) << 2;
-                (code, i as u32)
-            })
-            .collect();
-        keyed.sort_unstable();
+        // (Allocated on the calling thread: see collapse::first_entries.)
+        let mut keyed: Vec<(u64, u32)> = vec![(0, 0); t.len()];
+        threads.run(|| {
+            keyed
+                .par_iter_mut()
+                .zip(t)
+                .enumerate()
+                .for_each(|(i, (k, f))| {
+                    let q = ((cent(f) - lo) * scale).max(DVec3::ZERO);
+                    let code =
+                        spread(q.x as u64) | spread(q.y as u64) << 1 | spread(q.z as u64) << 2;
+                    *k = (code, i as u32);
+                });
+            keyed.par_sort_unstable();
+        });
         let mut b = TriBvh {
             p,
             t,

@@ -31,11 +31,13 @@ use geometry::*;
 use glam::DVec3;
 use quadric::*;
 use queue::*;
+use rayon::prelude::*;
 use state::*;
 
 use crate::adjacency::VertexFaces;
 use crate::error::Result;
 use crate::mesh::NONE;
+use crate::optimize::Threads;
 use crate::predicates;
 use crate::progress::{Progress, Stage};
 use crate::progressive::ProgressiveMesh;
@@ -124,17 +126,24 @@ const LIST_CANDIDATES: u32 = 16;
 /// Spare room of the queue beyond the length at which its stale entries are
 /// dropped (the pushes of a few collapses).
 const HEAP_SLACK: usize = 1 << 16;
+/// Faces per chunk of the first candidates (a chunk is one task).
+const ENTRY_CHUNK: usize = 4096;
 /// How often (in queue pops) the progress callback is called.
 const PROGRESS_EVERY: u64 = 4096;
 
-/// Simplifies the outward-wound, validated mesh `(positions, tris)`.
+/// Simplifies the outward-wound, validated mesh `(positions, tris)`. The
+/// setup (the input's adjacency and covering radii, the clusters' order,
+/// the first candidates) and the final measurement run on `threads`; the
+/// collapses one after another. The result does not depend on the number
+/// of threads.
 pub fn simplify(
     positions: &[DVec3],
     tris: &[[u32; 3]],
     opts: &SimplifyOptions,
+    threads: &Threads,
     progress: &mut Progress,
 ) -> Result<Simplified> {
-    simplify_with_stats(positions, tris, opts, progress).map(|(s, _)| s)
+    simplify_with_stats(positions, tris, opts, threads, progress).map(|(s, _)| s)
 }
 
 /// As [`simplify`], with the counters of the run.
@@ -142,6 +151,7 @@ pub fn simplify_with_stats(
     positions: &[DVec3],
     tris: &[[u32; 3]],
     opts: &SimplifyOptions,
+    threads: &Threads,
     progress: &mut Progress,
 ) -> Result<(Simplified, SimplifyStats)> {
     let pm = ProgressiveMesh::new(positions.len(), tris);
@@ -156,7 +166,7 @@ pub fn simplify_with_stats(
             SimplifyStats::default(),
         ));
     }
-    let mut st = State::new(positions, tris, pm, opts.max_distance);
+    let mut st = State::new(positions, tris, pm, opts.max_distance, threads);
     progress.report(Stage::Simplify, 0.0)?;
     let t = std::time::Instant::now();
     st.run(progress)?;
@@ -169,8 +179,10 @@ pub fn simplify_with_stats(
         &mut st.filing,
         &mut st.scratch,
         &st.mesh,
+        threads,
     );
-    let d2 = measure::final_simplified_to_input(&st.inp, &st.mesh, &st.filing.fd, st.max_d);
+    let d2 =
+        measure::final_simplified_to_input(&st.inp, &st.mesh, &st.filing.fd, st.max_d, threads);
     st.stats.time_measure = t.elapsed().as_secs_f64();
     let State {
         mesh: CoarseMesh { pm, mut pos },

@@ -20,13 +20,60 @@ fn prepare(p: Vec<DVec3>, t: Vec<[u32; 3]>) -> (Vec<DVec3>, Vec<[u32; 3]>, f64) 
 }
 
 fn run(pos: &[DVec3], tris: &[[u32; 3]], max_distance: f64) -> Simplified {
+    run_on(pos, tris, max_distance, 2)
+}
+
+fn run_on(pos: &[DVec3], tris: &[[u32; 3]], max_distance: f64, threads: u32) -> Simplified {
     simplify(
         pos,
         tris,
         &SimplifyOptions { max_distance },
+        &Threads::new(threads).unwrap(),
         &mut Progress::none(),
     )
     .unwrap()
+}
+
+/// The parallel setup and measurement give the same simplification, bit
+/// for bit, on 1, 2 and 3 threads: the same collapses in the same order,
+/// the same positions and the same two distances.
+#[test]
+fn the_result_does_not_depend_on_the_number_of_threads() {
+    let b = shapes::noisy_blob(1);
+    let mut p = b.positions;
+    let t = shapes::subdivide(&mut p, &b.triangles);
+    let t = shapes::subdivide(&mut p, &t);
+    let t = shapes::subdivide(&mut p, &t);
+    let t = shapes::subdivide(&mut p, &t);
+    let (pos, tris, diag) = prepare(p, t);
+    // Several chunks of the first candidates.
+    assert!(tris.len() > 4 * ENTRY_CHUNK, "{} faces", tris.len());
+    let key = |s: &Simplified| {
+        let collapses: Vec<(u32, u32)> =
+            s.pm.collapses()
+                .iter()
+                .map(|c| (c.kept, c.removed))
+                .collect();
+        let bits: Vec<[u64; 3]> = s
+            .positions
+            .iter()
+            .map(|q| q.to_array().map(f64::to_bits))
+            .collect();
+        (
+            collapses,
+            bits,
+            s.distance_input_to_simplified.to_bits(),
+            s.distance_simplified_to_input.to_bits(),
+        )
+    };
+    let one = key(&run_on(&pos, &tris, 0.02 * diag, 1));
+    assert!(!one.0.is_empty());
+    for threads in [2, 3] {
+        assert!(
+            key(&run_on(&pos, &tris, 0.02 * diag, threads)) == one,
+            "{threads} threads differ from 1"
+        );
+    }
 }
 
 fn small_shapes() -> Vec<(&'static str, Vec<DVec3>, Vec<[u32; 3]>)> {
@@ -171,7 +218,7 @@ fn reported_bounds_hold_against_brute_force() {
         if name == "dense-blob" {
             // This case exercises clusters of several vertices.
             let pm = ProgressiveMesh::new(pos.len(), &tris);
-            let st = State::new(&pos, &tris, pm, err * diag);
+            let st = State::new(&pos, &tris, pm, err * diag, &Threads::new(2).unwrap());
             assert!(
                 st.clusters.ccenter.len() * 4 < pos.len() * 3,
                 "{name}: {} clusters for {} vertices",
@@ -304,6 +351,7 @@ fn cancellation_is_reported() {
         &SimplifyOptions {
             max_distance: 0.05 * diag,
         },
+        &Threads::new(1).unwrap(),
         &mut Progress::new(&mut cb),
     );
     assert_eq!(r.unwrap_err().status, Status::Cancelled);
