@@ -7,6 +7,8 @@
 //! `triangles[f][(i + 1) % 3]`; `twin(h)` is the opposite half-edge.
 //! Validation sorts edge keys, so it is O(F log F).
 
+use std::borrow::Cow;
+
 use glam::DVec3;
 
 use crate::error::{Result, Status, err};
@@ -229,12 +231,14 @@ impl Mesh {
     }
     /// Triangles wound outward: the input's when `orientation() == 1`,
     /// reversed otherwise. The pipeline works on these, and every face of
-    /// the result is then positively oriented seen from the centre.
-    pub fn outward_triangles(&self) -> Vec<[u32; 3]> {
+    /// the result is then positively oriented seen from the centre. Borrowed
+    /// when the input is already outward (no copy: 12 bytes per face, 19 MB
+    /// at 1.6M faces, for as long as the map runs), a reversed copy otherwise.
+    pub fn outward_triangles(&self) -> Cow<'_, [[u32; 3]]> {
         if self.orientation > 0 {
-            self.triangles.clone()
+            Cow::Borrowed(&self.triangles)
         } else {
-            self.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect()
+            Cow::Owned(self.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect())
         }
     }
 

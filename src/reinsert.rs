@@ -1478,7 +1478,7 @@ mod tests {
             &Default::default(),
         )
         .unwrap();
-        let tris = mesh.outward_triangles();
+        let tris = mesh.outward_triangles().into_owned();
         let mut reference = s.positions.clone();
         pca_normalize(&mut reference, None);
         let mut pm = ProgressiveMesh::new(reference.len(), &tris);

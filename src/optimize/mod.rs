@@ -570,7 +570,8 @@ mod tests {
             &crate::mesh::ValidateOptions::default(),
         )
         .unwrap()
-        .outward_triangles();
+        .outward_triangles()
+        .into_owned();
         (sphere, reference, tris)
     }
 

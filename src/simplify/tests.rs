@@ -8,7 +8,7 @@ use crate::shapes;
 /// diagonal, as the pipeline prepares them.
 fn prepare(p: Vec<DVec3>, t: Vec<[u32; 3]>) -> (Vec<DVec3>, Vec<[u32; 3]>, f64) {
     let mesh = Mesh::new(p, t, &ValidateOptions::default()).unwrap();
-    let tris = mesh.outward_triangles();
+    let tris = mesh.outward_triangles().into_owned();
     let mut pos = mesh.positions().to_vec();
     pca_normalize(&mut pos, None);
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
