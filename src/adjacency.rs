@@ -70,12 +70,21 @@ impl VertexFaces {
     /// Per entry (vertex `v`, face `t`): the corners of `t` after `v` in its
     /// winding order, `[next, previous]`.
     pub fn links(&self, tris: &[[u32; 3]]) -> Vec<[u32; 2]> {
-        let mut out = vec![[0u32; 2]; self.faces.len()];
+        self.corners_after::<2>(tris)
+    }
+
+    /// Per entry (vertex `v`, face `t`): the first `K` corners of `t` after
+    /// `v` in its winding order (`K` = 2: [`links`](Self::links); `K` = 1:
+    /// the next corner alone, in half the memory).
+    pub fn corners_after<const K: usize>(&self, tris: &[[u32; 3]]) -> Vec<[u32; K]> {
+        let mut out = vec![[0u32; K]; self.faces.len()];
         for v in 0..self.vertex_count() as u32 {
             for e in self.range(v) {
                 let t = tris[self.faces[e] as usize];
                 let i = t.iter().position(|&x| x == v).unwrap_or(0);
-                out[e] = [t[(i + 1) % 3], t[(i + 2) % 3]];
+                for (k, o) in out[e].iter_mut().enumerate() {
+                    *o = t[(i + 1 + k) % 3];
+                }
             }
         }
         out
@@ -95,7 +104,12 @@ impl Neighbours {
         let n = faces.vertex_count();
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0u32);
-        let mut nbrs: Vec<u32> = Vec::with_capacity(faces.entries().len());
+        // Each row is gathered with repeats (two per face) before it is
+        // sorted and deduplicated in place: room for the rows so far (at
+        // most one neighbour per face entry) and for the longest row's
+        // repeats, so that the last row does not double the buffer.
+        let longest = (0..n as u32).map(|v| faces.of(v).len()).max().unwrap_or(0);
+        let mut nbrs: Vec<u32> = Vec::with_capacity(faces.entries().len() + 2 * longest);
         for v in 0..n as u32 {
             let start = nbrs.len();
             for &f in faces.of(v) {
@@ -165,6 +179,27 @@ mod tests {
                 assert!(n.binary_search(&a).is_ok() && n.binary_search(&b).is_ok());
             }
         }
+    }
+
+    /// The next corners are the links' first corners, and the neighbour
+    /// buffer keeps the room it reserved (it doubled when the last row's
+    /// repeats did not fit: 12 bytes per face of the final mesh).
+    #[test]
+    fn next_corners_and_the_neighbour_buffer_of_a_large_mesh() {
+        let (p, t) = shapes::icosphere(4);
+        let vf = VertexFaces::new(p.len(), &t);
+        let next = vf.corners_after::<1>(&t);
+        let links = vf.links(&t);
+        assert!(next.iter().zip(&links).all(|(n, l)| n[0] == l[0]));
+        let nb = Neighbours::new(&vf, &t);
+        let longest = (0..p.len() as u32).map(|v| vf.of(v).len()).max().unwrap();
+        assert_eq!(nb.flat().len(), vf.entries().len());
+        assert!(
+            nb.nbrs.capacity() <= vf.entries().len() + 2 * longest,
+            "capacity {} for {} neighbours",
+            nb.nbrs.capacity(),
+            nb.flat().len()
+        );
     }
 
     #[test]

@@ -109,6 +109,14 @@ impl ProgressiveMesh {
         &self.collapses
     }
     /// Faces whose `removed` corner the collapse rewrote to `kept`.
+    /// Gives back the spare room of the collapse history (its vectors grow
+    /// by doubling while the collapses are made; up to half of each is
+    /// unused when simplification ends, and step 5 only shortens them).
+    pub fn shrink_history(&mut self) {
+        self.collapses.shrink_to_fit();
+        self.relinked.shrink_to_fit();
+    }
+
     pub fn relinked(&self, c: &Collapse) -> &[u32] {
         &self.relinked[c.relinked_start as usize..c.relinked_end as usize]
     }

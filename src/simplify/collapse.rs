@@ -399,7 +399,13 @@ impl<'a> Input<'a> {
         let vt = VertexFaces::new(n, itris);
         // Neighbours: the corner following each vertex in each of its faces
         // (each neighbour once, as the mesh is a closed oriented manifold).
-        let vv: Vec<u32> = vt.links(itris).into_iter().map(|l| l[0]).collect();
+        // (Built as one u32 per entry: the links' pairs, mapped to their
+        // first corner, kept the pairs' allocation, twice the size.)
+        let vv: Vec<u32> = vt
+            .corners_after::<1>(itris)
+            .into_iter()
+            .map(|[c]| c)
+            .collect();
         let mut rho = vec![0.0f64; itris.len()];
         threads.run(|| {
             rho.par_iter_mut().zip(itris).for_each(|(r, t)| {

@@ -185,10 +185,11 @@ pub fn simplify_with_stats(
         measure::final_simplified_to_input(&st.inp, &st.mesh, &st.filing.fd, st.max_d, threads);
     st.stats.time_measure = t.elapsed().as_secs_f64();
     let State {
-        mesh: CoarseMesh { pm, mut pos },
+        mesh: CoarseMesh { mut pm, mut pos },
         stats,
         ..
     } = st;
+    pm.shrink_history();
     for v in 0..pos.len() {
         if !pm.is_vertex_alive(v as u32) {
             pos[v] = positions[v];
