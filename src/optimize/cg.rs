@@ -106,6 +106,13 @@ impl<V: Field> Buffers<V> {
             ap: vec![zero; n],
         }
     }
+
+    /// Two of the work vectors, for the caller's use between solves:
+    /// [`solve`] writes every entry of each before it reads one, so what
+    /// they held before a solve does not matter.
+    pub fn spare(&mut self) -> (&mut [V], &mut [V]) {
+        (&mut self.r, &mut self.z)
+    }
 }
 
 /// Solves `A x = b` from the `x` given (a warm start), with `apply(x, y)`

@@ -46,10 +46,10 @@ pub struct Global {
     fg: Vec<[DVec3; 3]>,
     x: Vec<DVec3>,
     g: Vec<DVec3>,
+    /// The solver's work vectors; between solves two of them hold the
+    /// direction of the step and the trial positions of its line search
+    /// ([`Buffers::spare`]: 48 bytes per vertex fewer than vectors of their own).
     cg: Buffers<DVec3>,
-    /// The direction of the step.
-    p: Vec<DVec3>,
-    trial: Vec<DVec3>,
     /// The last accepted step length (the next starts at most at 4 times it).
     t_last: f64,
 }
@@ -63,10 +63,8 @@ impl Global {
             fe: vec![0.0; tris.len()],
             fg: Vec::new(),
             x: z.clone(),
-            g: z.clone(),
+            g: z,
             cg: Buffers::new(n, DVec3::ZERO),
-            p: z.clone(),
-            trial: z,
             t_last: f64::INFINITY,
         }
     }
@@ -124,36 +122,34 @@ impl Global {
         }
         let e0 = Energies::of(e0, &self.fe, refs);
         self.solve(mesh.neighbours());
+        let (dir, trial) = self.cg.spare();
         // The direction: -X, tangent at each vertex.
-        self.p
-            .par_iter_mut()
+        dir.par_iter_mut()
             .with_min_len(MIN_LEN)
             .zip(self.x.par_iter())
             .zip(pos.par_iter())
             .for_each(|((d, x), q)| *d = -(*x - x.dot(*q) * *q));
-        let slope = dot(&self.g, &self.p);
+        let slope = dot(&self.g, dir);
         if !(slope < 0.0) {
             self.x.iter_mut().for_each(|x| *x = DVec3::ZERO);
             return (false, e0);
         }
-        let t_max = max_step(tris, pos, &self.p, &mut self.fe);
+        let t_max = max_step(tris, pos, dir, &mut self.fe);
         let t = (0.8 * t_max).min(4.0 * self.t_last);
         if !(t > 0.0 && t.is_finite()) {
             return (false, e0);
         }
-        let mut trial = std::mem::take(&mut self.trial);
         let taken = search(
             tris,
             sphere,
-            &self.p,
+            dir,
             t,
             |e, t| e <= e0.total + 1e-4 * t * slope,
             refs,
             w,
-            &mut trial,
+            trial,
             &mut self.fe,
         );
-        self.trial = trial;
         match taken {
             Some(t) => {
                 self.t_last = t;
