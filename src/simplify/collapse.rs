@@ -67,7 +67,7 @@ impl<'a> State<'a> {
                 nclock: 0,
             },
             parked: Parked {
-                lists: vec![Vec::new(); n],
+                lists: HashMap::new(),
                 has_parked: vec![false; n],
             },
             max_d,
@@ -290,7 +290,7 @@ impl<'a> State<'a> {
     pub(super) fn release_loop_buffers(&mut self) {
         self.queue.heap = Heap::default();
         self.quad = Vec::new();
-        self.parked.lists = Vec::new();
+        self.parked.lists = HashMap::new();
         self.parked.has_parked = Vec::new();
         self.queue.changed = Vec::new();
         self.link.nstamp = Vec::new();
@@ -725,8 +725,8 @@ impl LinkMarks {
 
 impl Parked {
     pub(super) fn park(&mut self, a: u32, b: u32) {
-        self.lists[a as usize].push(b);
-        self.lists[b as usize].push(a);
+        self.lists.entry(a).or_default().push(b);
+        self.lists.entry(b).or_default().push(a);
         self.has_parked[a as usize] = true;
         self.has_parked[b as usize] = true;
     }
@@ -735,18 +735,24 @@ impl Parked {
     /// `each` with every partner.
     pub(super) fn unpark(&mut self, x: u32, mut each: impl FnMut(u32)) {
         // Most vertices have nothing parked: a byte per vertex says so
-        // without touching the list headers (24 bytes each).
+        // without a lookup. An emptied list leaves the map.
         if !self.has_parked[x as usize] {
             return;
         }
         self.has_parked[x as usize] = false;
-        let list = std::mem::take(&mut self.lists[x as usize]);
+        let list = self.lists.remove(&x).unwrap_or_default();
         for &y in &list {
-            let l = &mut self.lists[y as usize];
-            if let Some(i) = l.iter().position(|&z| z == x) {
-                l.swap_remove(i);
+            let mut left = false;
+            if let Some(l) = self.lists.get_mut(&y) {
+                if let Some(i) = l.iter().position(|&z| z == x) {
+                    l.swap_remove(i);
+                }
+                left = !l.is_empty();
+                if !left {
+                    self.lists.remove(&y);
+                }
             }
-            self.has_parked[y as usize] = !l.is_empty();
+            self.has_parked[y as usize] = left;
             each(y);
         }
     }

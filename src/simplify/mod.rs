@@ -27,6 +27,8 @@ mod state;
 #[cfg(test)]
 mod tests;
 
+use std::collections::HashMap;
+
 use geometry::*;
 use glam::DVec3;
 use quadric::*;

@@ -27,9 +27,11 @@ pub(super) struct LinkMarks {
 }
 
 /// The refused edges waiting for a change of their neighbourhood, listed
-/// at both ends.
+/// at both ends: the lists of the vertices that have one, by vertex (a
+/// few percent of the vertices have any; a list header per vertex was 24
+/// bytes each, 19 MB at 800k vertices), and a flag per vertex.
 pub(super) struct Parked {
-    pub(super) lists: Vec<Vec<u32>>,
+    pub(super) lists: HashMap<u32, Vec<u32>>,
     pub(super) has_parked: Vec<bool>,
 }
 
