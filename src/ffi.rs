@@ -925,7 +925,7 @@ pub unsafe extern "C" fn spherize_map(
         let report_size = unsafe { out_struct_size(out_report, "spherize_report")? };
         let points = unsafe { read_points(positions, position_stride, vertex_count, "positions")? };
         let tris = unsafe { read_triangles(triangles, triangle_count)? };
-        let out = run.with_progress(|o, p| pipeline::spherize(&points, &tris, o, p))?;
+        let out = run.with_progress(|o, p| pipeline::spherize_owned(points, tris, o, p))?;
         if out.sphere.len() != vertex_count {
             return err(
                 Status::Panic,

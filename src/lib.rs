@@ -66,6 +66,6 @@ pub mod visibility;
 pub use error::{Error, Result, Status};
 pub use mesh::{Mesh, ValidateOptions};
 pub use options::{Curvature, Energy, Method, Options};
-pub use pipeline::{Output, spherize, spherize_mesh};
+pub use pipeline::{Output, spherize, spherize_mesh, spherize_owned};
 pub use progress::{Progress, Stage};
 pub use report::{Path, Report};

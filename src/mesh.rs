@@ -242,6 +242,16 @@ impl Mesh {
         }
     }
 
+    /// Frees the twins of the half-edges (12 bytes per face) of a mesh that
+    /// is not walked from now on: the pipeline's own copy of the input, once
+    /// validated. After it, [`twin`](Self::twin), [`rotate`](Self::rotate),
+    /// [`ring`](Self::ring) and [`valence`](Self::valence) must not be
+    /// called (they would index an empty array); everything else, the
+    /// outgoing half-edge of each vertex included, is as before.
+    pub(crate) fn forget_twins(&mut self) {
+        self.twin = Vec::new();
+    }
+
     pub fn twin(&self, h: u32) -> u32 {
         self.twin[h as usize]
     }

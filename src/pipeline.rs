@@ -59,15 +59,36 @@ pub fn spherize(
         triangles.len(),
         "mapping",
     )?;
+    spherize_owned(positions.to_vec(), triangles.to_vec(), opts, progress)
+}
+
+/// As [`spherize`], taking the arrays over instead of copying them (the C
+/// ABI's entry point, which has converted the caller's arrays already:
+/// one copy fewer, 24 bytes per vertex and 12 per face).
+pub fn spherize_owned(
+    positions: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+    opts: &Options,
+    progress: &mut Progress,
+) -> Result<Output> {
+    opts.validate()?;
+    probe_memory(
+        MemoryEstimate::map(opts),
+        positions.len(),
+        triangles.len(),
+        "mapping",
+    )?;
     let t = Instant::now();
     progress.report(Stage::Validate, 0.0)?;
-    let mesh = Mesh::new(
-        positions.to_vec(),
-        triangles.to_vec(),
+    let mut mesh = Mesh::new(
+        positions,
+        triangles,
         &ValidateOptions {
             ignore_unreferenced: opts.ignore_unreferenced,
         },
     )?;
+    // The map does not walk the mesh: the twins were for validation.
+    mesh.forget_twins();
     let validate_time = t.elapsed().as_secs_f64();
     let mut out = spherize_mesh(&mesh, opts, progress)?;
     out.report.time_validate = validate_time;
@@ -501,6 +522,34 @@ fn projects_validly(local: &[DVec3], tris: &[[u32; 3]]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::refusal;
+    use crate::{Options, Progress, shapes, spherize, spherize_owned};
+
+    /// The C ABI's entry point (the arrays taken over, the twins freed
+    /// after validation) maps as the copying one does, bit for bit, and
+    /// refuses the same input with the same message.
+    #[test]
+    fn taking_the_arrays_over_gives_the_same_map() {
+        let m = shapes::twisted_starfish(2);
+        let opts = Options::default();
+        let a = spherize(&m.positions, &m.triangles, &opts, &mut Progress::none()).unwrap();
+        let b = spherize_owned(
+            m.positions.clone(),
+            m.triangles.clone(),
+            &opts,
+            &mut Progress::none(),
+        )
+        .unwrap();
+        let bits = |s: &[glam::DVec3]| -> Vec<[u64; 3]> {
+            s.iter().map(|q| q.to_array().map(f64::to_bits)).collect()
+        };
+        assert_eq!(bits(&a.sphere), bits(&b.sphere));
+        let mut open = m.triangles.clone();
+        open.pop();
+        let ea = spherize(&m.positions, &open, &opts, &mut Progress::none()).unwrap_err();
+        let eb =
+            spherize_owned(m.positions.clone(), open, &opts, &mut Progress::none()).unwrap_err();
+        assert_eq!((ea.status, ea.message), (eb.status, eb.message));
+    }
 
     #[test]
     fn a_refusal_names_every_attempt_and_its_reason() {
