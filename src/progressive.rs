@@ -9,7 +9,12 @@
 //! faces keep their last corners, so undoing a collapse only needs the list
 //! of rewritten faces.
 
+use smallvec::SmallVec;
+
 use crate::mesh::NONE;
+
+/// The faces around one vertex of a [`ProgressiveMesh`].
+type FaceList = SmallVec<[u32; 6]>;
 
 /// One half-edge collapse, replayable as a vertex split.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,7 +39,9 @@ pub struct ProgressiveMesh {
     tris: Vec<[u32; 3]>,
     face_alive: Vec<bool>,
     vertex_alive: Vec<bool>,
-    vf: Vec<Vec<u32>>,
+    /// The faces around each vertex, six inline (most vertices have no
+    /// more): 32 bytes per vertex, no heap block of their own.
+    vf: Vec<FaceList>,
     collapses: Vec<Collapse>,
     relinked: Vec<u32>,
     alive_vertices: usize,
@@ -58,7 +65,7 @@ impl ProgressiveMesh {
     /// Starts from a full, valid, outward-wound mesh with `n` vertices.
     /// Vertices used by no face are marked dead from the start.
     pub fn new(n: usize, tris: &[[u32; 3]]) -> Self {
-        let mut vf = vec![Vec::new(); n];
+        let mut vf = vec![FaceList::new(); n];
         for (f, t) in tris.iter().enumerate() {
             for &v in t {
                 vf[v as usize].push(f as u32);
@@ -386,5 +393,14 @@ mod tests {
         for v in 0..n as u32 {
             assert_eq!(pm.ring(v).len(), pm.faces_of(v).len());
         }
+    }
+}
+
+#[cfg(test)]
+mod face_list_size {
+    /// The inline list is as large as a vector header and a pointer.
+    #[test]
+    fn a_face_list_is_32_bytes() {
+        assert_eq!(std::mem::size_of::<super::FaceList>(), 32);
     }
 }
