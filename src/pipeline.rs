@@ -51,15 +51,9 @@ pub fn spherize(
     opts: &Options,
     progress: &mut Progress,
 ) -> Result<Output> {
-    opts.validate()?;
-    // The copies below and validation, then (in `spherize_mesh`) the map.
-    probe_memory(
-        MemoryEstimate::map(opts),
-        positions.len(),
-        triangles.len(),
-        "mapping",
-    )?;
-    spherize_owned(positions.to_vec(), triangles.to_vec(), opts, progress)
+    // Before the copies below: they are part of the estimate.
+    admit(opts, positions.len(), triangles.len())?;
+    validate_and_map(positions.to_vec(), triangles.to_vec(), opts, progress)
 }
 
 /// As [`spherize`], taking the arrays over instead of copying them (the C
@@ -71,13 +65,25 @@ pub fn spherize_owned(
     opts: &Options,
     progress: &mut Progress,
 ) -> Result<Output> {
+    admit(opts, positions.len(), triangles.len())?;
+    validate_and_map(positions, triangles, opts, progress)
+}
+
+/// The options checked, and the memory of validation and the map (`n`
+/// vertices, `m` faces) reserved and given back ([`probe_memory`]).
+fn admit(opts: &Options, n: usize, m: usize) -> Result<()> {
     opts.validate()?;
-    probe_memory(
-        MemoryEstimate::map(opts),
-        positions.len(),
-        triangles.len(),
-        "mapping",
-    )?;
+    probe_memory(MemoryEstimate::map(opts), n, m, "mapping")
+}
+
+/// Validation, then (in [`spherize_mesh`]) the map, of arrays that
+/// [`admit`] has let through.
+fn validate_and_map(
+    positions: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+    opts: &Options,
+    progress: &mut Progress,
+) -> Result<Output> {
     let t = Instant::now();
     progress.report(Stage::Validate, 0.0)?;
     let mut mesh = Mesh::new(
@@ -98,13 +104,7 @@ pub fn spherize_owned(
 
 /// Maps an already validated mesh.
 pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Result<Output> {
-    opts.validate()?;
-    probe_memory(
-        MemoryEstimate::map(opts),
-        mesh.vertex_count(),
-        mesh.face_count(),
-        "mapping",
-    )?;
+    admit(opts, mesh.vertex_count(), mesh.face_count())?;
     let start = Instant::now();
     let threads = Threads::new(opts.threads)?;
     let mut report = Report {
