@@ -247,12 +247,14 @@ mod tests {
     }
 
     /// A tetrahedron with one face nearly a hemisphere: its corners 120
-    /// degrees apart, a hair above the equator (then turned). The face is positive (exact),
-    /// but its floating-point signed area is near -2 pi for some tilts, and
-    /// the area sum then says degree 0; the exact count says 1.
+    /// degrees apart, a hair above the equator (then turned). The face is
+    /// positive (exact), but its floating-point determinant is negative
+    /// for some tilts; the exact count says degree 1, and so do the signed
+    /// areas, whose sign is the exact one (before, such a face's area came
+    /// out near -2 pi and the area sum said degree 0).
     #[test]
     fn a_face_of_nearly_a_hemisphere_is_counted_exactly() {
-        let mut seen_wrong_sum = false;
+        let mut seen_wrong_sign = false;
         for k in 0..2000 {
             let z = 1e-17 * (1.0 + (k % 50) as f64 * 0.37) * if k % 3 == 0 { 10.0 } else { 1.0 };
             let phase = 0.1 + 0.013 * k as f64;
@@ -275,14 +277,16 @@ mod tests {
             }
             let c = check(&p, &t);
             assert!(c.is_valid(), "tilt {k}: {c:?}");
-            if spherical_area(p[0], p[1], p[2]) < 0.0 {
-                seen_wrong_sum = true;
-                assert_ne!(covering_degree(&p, &t).0, 1);
+            if !(p[0].dot(p[1].cross(p[2])) > 0.0) {
+                seen_wrong_sign = true;
             }
+            let area = spherical_area(p[0], p[1], p[2]);
+            assert!((area - std::f64::consts::TAU).abs() < 1e-9, "tilt {k}: {area}");
+            assert_eq!(covering_degree(&p, &t).0, 1, "tilt {k}");
         }
         assert!(
-            seen_wrong_sum,
-            "no tilt made the floating-point area wrong: the test tests nothing"
+            seen_wrong_sign,
+            "no tilt made the floating-point determinant wrong: the test tests nothing"
         );
     }
 }

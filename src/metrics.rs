@@ -48,6 +48,7 @@ use crate::error::{Result, Status, err};
 // Faces per chunk of the measurement, and the chunked sum: each chunk is
 // summed on its own and the chunks are combined in order, so the figures
 // do not depend on the number of threads.
+use crate::certify::exact_degree;
 use crate::optimize::cg::{CHUNK, sum};
 use crate::predicates::orient_origin;
 use crate::visibility::spherical_area;
@@ -462,8 +463,23 @@ fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) ->
     d.flipped = sums.flipped;
     d.degenerate = sums.degenerate;
     d.angle_sum = sums.angle_sum;
-    d.covering_degree =
-        (s as f64 * sums.spherical_total / (4.0 * std::f64::consts::PI)).round() as i64;
+    let rounded = (s as f64 * sums.spherical_total / (4.0 * std::f64::consts::PI)).round() as i64;
+    d.covering_degree = if sums.flipped == 0 && sums.degenerate == 0 {
+        // Every face positive (in the input's winding): counted exactly,
+        // as the certificate counts it; the sum of the spherical areas
+        // stays the fallback (it is ill-conditioned for a face with two
+        // nearly antipodal corners, whose area can be anything from 0 to
+        // 2 pi for a tiny change of its corners).
+        let exact = if s > 0 {
+            exact_degree(sphere, tris)
+        } else {
+            let reversed: Vec<[u32; 3]> = tris.iter().map(|t| [t[0], t[2], t[1]]).collect();
+            exact_degree(sphere, &reversed)
+        };
+        exact.unwrap_or(rounded)
+    } else {
+        rounded
+    };
     let measurable = sums.measurable;
     let m = measurable as f64;
     let nan_if_empty = |x: f64| if measurable > 0 { x } else { f64::NAN };
@@ -497,6 +513,66 @@ mod tests {
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol * (1.0 + b.abs())
+    }
+
+    /// A tetrahedron on the sphere whose fourth face is nearly half of it:
+    /// three corners a hair below one great circle, so that the origin is
+    /// barely inside. Turned by many rotations (rounded), the face's
+    /// determinant in floating point often has the wrong sign; wherever
+    /// every face is positive exactly, its spherical area must be about
+    /// 2 pi (not -2 pi), the areas must sum to 4 pi and the covering
+    /// degree must be 1, as the certificate says.
+    #[test]
+    fn a_face_of_nearly_half_the_sphere_counts_as_such() {
+        let delta = 1e-17;
+        let ring = |k: f64| {
+            let t = k * 2.0 * PI / 3.0;
+            DVec3::new(t.cos(), t.sin(), -delta).normalize()
+        };
+        let base = [DVec3::Z, ring(0.0), ring(1.0), ring(2.0)];
+        let tris = [[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
+        let mut x: u64 = 99;
+        let mut rnd = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut tested, mut misleading) = (0, 0);
+        for _ in 0..400 {
+            let q = glam::DQuat::from_xyzw(rnd(), rnd(), rnd(), rnd()).normalize();
+            let p: Vec<DVec3> = base.iter().map(|&v| q * v).collect();
+            let corners = |t: [u32; 3]| t.map(|v| p[v as usize]);
+            if tris
+                .iter()
+                .any(|&t| orient_origin(corners(t)[0], corners(t)[1], corners(t)[2]) != 1)
+            {
+                continue;
+            }
+            tested += 1;
+            let [a, b, c] = corners(tris[3]);
+            if !(a.dot(b.cross(c)) > 0.0) {
+                misleading += 1;
+            }
+            let big = spherical_area(a, b, c);
+            assert!((big - 2.0 * PI).abs() < 1e-9, "area {big}");
+            let total: f64 = tris
+                .iter()
+                .map(|&t| {
+                    let [a, b, c] = corners(t);
+                    spherical_area(a, b, c)
+                })
+                .sum();
+            assert!((total - 4.0 * PI).abs() < 1e-9, "total {total}");
+            let d = measure(&p, &p, &tris);
+            assert_eq!((d.flipped, d.degenerate, d.covering_degree), (0, 0, 1));
+            assert!(crate::certify::check(&p, &tris).is_valid());
+        }
+        // The cases the exact sign is for did occur.
+        assert!(
+            tested > 20 && misleading > 0,
+            "{tested} tested, {misleading} misleading"
+        );
     }
 
     #[test]

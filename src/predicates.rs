@@ -44,6 +44,33 @@ pub fn orient_origin(a: DVec3, b: DVec3, c: DVec3) -> i32 {
     orient(DVec3::ZERO, a, b, c)
 }
 
+/// `det[a, b, c] = a . (b x c)` in floating point (the same bits as
+/// `a.dot(b.cross(c))`) and its exact sign, with a filter in front of the
+/// exact predicate: the floating-point value's sign is trusted when it
+/// exceeds 1e-15 times its permanent (Shewchuk's stage-A bound for
+/// orient3d is (7 + 56 eps) eps = 7.8e-16 for the same expression
+/// structure; the differences with the origin are exact); otherwise
+/// [`orient_origin`] decides.
+#[inline]
+pub fn det_origin(a: DVec3, b: DVec3, c: DVec3) -> (f64, i32) {
+    let (p0, q0) = (b.y * c.z, b.z * c.y);
+    let (p1, q1) = (b.z * c.x, b.x * c.z);
+    let (p2, q2) = (b.x * c.y, b.y * c.x);
+    let det = a.x * (p0 - q0) + a.y * (p1 - q1) + a.z * (p2 - q2);
+    let perm = a.x.abs() * (p0.abs() + q0.abs())
+        + a.y.abs() * (p1.abs() + q1.abs())
+        + a.z.abs() * (p2.abs() + q2.abs());
+    let bound = 1e-15 * perm;
+    let sign = if det > bound {
+        1
+    } else if det < -bound {
+        -1
+    } else {
+        orient_origin(a, b, c)
+    };
+    (det, sign)
+}
+
 /// Exact sign of the orientation of d relative to the triangle (a, b, c):
 /// +1 when d lies below (on the inner side of) the counter-clockwise plane of
 /// a, b, c. This is the sign convention in which a tetrahedron (d, a, b, c)

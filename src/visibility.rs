@@ -15,7 +15,7 @@ use std::collections::BTreeSet;
 use glam::DVec3;
 
 use crate::mesh::NONE;
-use crate::predicates::orient_origin;
+use crate::predicates::{det_origin, orient_origin};
 use crate::progressive::ProgressiveMesh;
 
 /// Faces (indices into `tris`) that are not strictly visible from the origin.
@@ -57,9 +57,21 @@ pub fn project(positions: &mut [DVec3], which: Option<&[u32]>) {
 }
 
 /// Signed area of the spherical triangle (a, b, c) on the unit sphere
-/// (Van Oosterom & Strackee): positive for counter-clockwise seen from outside.
+/// (Van Oosterom & Strackee: `2 atan2(N, D)`, `N = det(a, b, c)`, `D = 1 +
+/// a.b + b.c + c.a`): positive for counter-clockwise seen from outside.
+/// Its sign is that of the exact orientation: where the floating-point
+/// `N` is too small to trust, its sign is the exact predicate's
+/// ([`det_origin`]), and a face of zero orientation has no area. Without
+/// it, a positive face of nearly half the sphere (its corners near one
+/// great circle, `D < 0`) whose `N` rounded to a negative number came out
+/// as -2 pi instead of 2 pi, and the covering degree of a valid map as 0.
 pub fn spherical_area(a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let num = a.dot(b.cross(c));
+    let (det, sign) = det_origin(a, b, c);
+    let num = match sign {
+        1 => det.abs(),
+        -1 => -det.abs(),
+        _ => return 0.0,
+    };
     let den = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
     2.0 * num.atan2(den)
 }

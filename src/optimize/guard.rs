@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 
-use crate::predicates::orient_origin;
+use crate::predicates::det_origin;
 
 /// `p / |p|`, or `None` when `p` is zero or not finite.
 #[inline]
@@ -65,34 +65,17 @@ pub(crate) fn line_search(
     Move::Refused
 }
 
-/// Whether `orient_origin(a, b, c) == 1`, with a floating-point filter in
-/// front of the exact predicate: the determinant `a . (b x c)` in floating
-/// point is trusted when it exceeds 1e-15 times its permanent (Shewchuk's
-/// stage-A bound for orient3d is (7 + 56 eps) eps = 7.8e-16 for the same
-/// expression structure; the differences with the origin are exact).
-/// Otherwise the exact predicate decides.
+/// Whether `orient_origin(a, b, c) == 1`, through the floating-point
+/// filter of [`det_origin`].
 #[inline]
 pub(crate) fn positive(a: DVec3, b: DVec3, c: DVec3) -> bool {
-    let (p0, q0) = (b.y * c.z, b.z * c.y);
-    let (p1, q1) = (b.z * c.x, b.x * c.z);
-    let (p2, q2) = (b.x * c.y, b.y * c.x);
-    let det = a.x * (p0 - q0) + a.y * (p1 - q1) + a.z * (p2 - q2);
-    let perm = a.x.abs() * (p0.abs() + q0.abs())
-        + a.y.abs() * (p1.abs() + q1.abs())
-        + a.z.abs() * (p2.abs() + q2.abs());
-    let bound = 1e-15 * perm;
-    if det > bound {
-        true
-    } else if det < -bound {
-        false
-    } else {
-        orient_origin(a, b, c) == 1
-    }
+    det_origin(a, b, c).1 == 1
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::predicates::orient_origin;
 
     #[test]
     fn filtered_orientation_agrees_with_the_exact_predicate() {
