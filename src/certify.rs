@@ -281,7 +281,10 @@ mod tests {
                 seen_wrong_sign = true;
             }
             let area = spherical_area(p[0], p[1], p[2]);
-            assert!((area - std::f64::consts::TAU).abs() < 1e-9, "tilt {k}: {area}");
+            assert!(
+                (area - std::f64::consts::TAU).abs() < 1e-9,
+                "tilt {k}: {area}"
+            );
             assert_eq!(covering_degree(&p, &t).0, 1, "tilt {k}");
         }
         assert!(
