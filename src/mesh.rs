@@ -10,6 +10,7 @@
 use std::borrow::Cow;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
 
@@ -71,17 +72,21 @@ impl Mesh {
                 ),
             );
         }
-        for (f, t) in triangles.iter().enumerate() {
-            for &v in t {
-                if v as usize >= n {
-                    return err(
-                        Status::IndexOutOfRange,
-                        format!("face {f} uses vertex {v} but there are {n} vertices"),
-                    );
-                }
-            }
+        // The checks of single elements run in parallel; each reports the
+        // first offending element in index order, as a serial loop would.
+        if let Some(f) = triangles
+            .par_iter()
+            .position_first(|t| t.iter().any(|&v| v as usize >= n))
+        {
+            let t = triangles[f];
+            let v = t.into_iter().find(|&v| v as usize >= n).unwrap_or(t[0]);
+            return err(
+                Status::IndexOutOfRange,
+                format!("face {f} uses vertex {v} but there are {n} vertices"),
+            );
         }
-        for (v, p) in positions.iter().enumerate() {
+        if let Some(v) = positions.par_iter().position_first(|p| !p.is_finite()) {
+            let p = positions[v];
             for (axis, c) in ["x", "y", "z"].iter().zip(p.to_array()) {
                 if !c.is_finite() {
                     return err(
@@ -91,21 +96,23 @@ impl Mesh {
                 }
             }
         }
-        for (f, t) in triangles.iter().enumerate() {
-            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
-                let r = if t[0] == t[1] || t[0] == t[2] {
-                    t[0]
-                } else {
-                    t[1]
-                };
-                return err(
-                    Status::DegenerateFace,
-                    format!(
-                        "face {f} uses vertex {r} twice ({}, {}, {})",
-                        t[0], t[1], t[2]
-                    ),
-                );
-            }
+        if let Some(f) = triangles
+            .par_iter()
+            .position_first(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+        {
+            let t = triangles[f];
+            let r = if t[0] == t[1] || t[0] == t[2] {
+                t[0]
+            } else {
+                t[1]
+            };
+            return err(
+                Status::DegenerateFace,
+                format!(
+                    "face {f} uses vertex {r} twice ({}, {}, {})",
+                    t[0], t[1], t[2]
+                ),
+            );
         }
         check_duplicate_faces(&triangles)?;
         let (twin, edge_count) = build_twins(&triangles)?;
@@ -294,52 +301,55 @@ impl Mesh {
         for &v in self.triangles.iter().flatten() {
             degree[v as usize] += 1;
         }
-        let mut seen = vec![false; 3 * self.triangles.len()];
-        for v in 0..n as u32 {
-            let start = self.vertex_he[v as usize];
-            if start == NONE {
-                continue;
-            }
-            let mut fan = 0u32;
-            let mut h = start;
+        // The fan around each vertex from its outgoing half-edge, in
+        // parallel; the first vertex whose fan misses some of its faces
+        // is pinched.
+        let fan = |start: u32| {
+            let (mut count, mut h) = (0u32, start);
             loop {
-                seen[h as usize] = true;
-                fan += 1;
+                count += 1;
                 h = self.rotate(h);
                 if h == start {
+                    return count;
+                }
+            }
+        };
+        let pinched = (0..n).into_par_iter().position_first(|v| {
+            let start = self.vertex_he[v];
+            start != NONE && fan(start) != degree[v]
+        });
+        let Some(v) = pinched else {
+            return Ok(());
+        };
+        // Count the fans (link components) exactly: the cycles of the
+        // rotation among v's outgoing half-edges.
+        let v = v as u32;
+        let mut seen = vec![false; 3 * self.triangles.len()];
+        let mark = |s: u32, seen: &mut [bool]| {
+            let mut h = s;
+            loop {
+                seen[h as usize] = true;
+                h = self.rotate(h);
+                if h == s {
                     break;
                 }
             }
-            if fan != degree[v as usize] {
-                // Count the fans (link components) exactly.
-                let mut fans = 1;
-                let outgoing: Vec<u32> = (0..3 * self.triangles.len() as u32)
-                    .filter(|&h| self.origin(h) == v)
-                    .collect();
-                for &s in &outgoing {
-                    if seen[s as usize] {
-                        continue;
-                    }
-                    fans += 1;
-                    let mut h = s;
-                    loop {
-                        seen[h as usize] = true;
-                        h = self.rotate(h);
-                        if h == s {
-                            break;
-                        }
-                    }
-                }
-                return err(
-                    Status::NonManifoldVertex,
-                    format!(
-                        "vertex {v} is pinched: its link has {fans} components ({} faces meet there)",
-                        degree[v as usize]
-                    ),
-                );
+        };
+        mark(self.vertex_he[v as usize], &mut seen);
+        let mut fans = 1;
+        for s in (0..3 * self.triangles.len() as u32).filter(|&h| self.origin(h) == v) {
+            if !seen[s as usize] {
+                fans += 1;
+                mark(s, &mut seen);
             }
         }
-        Ok(())
+        err(
+            Status::NonManifoldVertex,
+            format!(
+                "vertex {v} is pinched: its link has {fans} components ({} faces meet there)",
+                degree[v as usize]
+            ),
+        )
     }
 
     fn check_connected(&self) -> Result<()> {
@@ -381,19 +391,23 @@ impl Mesh {
     }
 
     fn check_zero_area(&self) -> Result<()> {
-        for (f, t) in self.triangles.iter().enumerate() {
+        let first = self.triangles.par_iter().position_first(|t| {
             let [a, b, c] = t.map(|v| self.positions[v as usize]);
-            if crate::predicates::collinear(a, b, c) {
-                return err(
+            crate::predicates::collinear(a, b, c)
+        });
+        match first {
+            Some(f) => {
+                let t = self.triangles[f];
+                err(
                     Status::DegenerateFace,
                     format!(
                         "face {f} has zero area: its corners (vertices {}, {}, {}) are collinear",
                         t[0], t[1], t[2]
                     ),
-                );
+                )
             }
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn compute_orientation(&self) -> Result<i32> {
@@ -433,11 +447,12 @@ impl Mesh {
 /// where their edges are shared by more than two faces, and are named there.
 fn check_duplicate_faces(triangles: &[[u32; 3]]) -> Result<()> {
     let mut keys: Vec<([u32; 3], u32)> = triangles
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(f, t)| (sorted(*t), f as u32))
         .collect();
-    keys.sort_unstable();
+    // The keys are distinct (each holds its face): the same order either way.
+    sort_distinct(&mut keys);
     for w in keys.windows(2) {
         if w[0].0 == w[1].0 && same_cycle(triangles[w[0].1 as usize], triangles[w[1].1 as usize]) {
             let s = w[0].0;
@@ -453,6 +468,18 @@ fn check_duplicate_faces(triangles: &[[u32; 3]]) -> Result<()> {
     Ok(())
 }
 
+/// Sorts keys that are all distinct (so any sort gives the same order):
+/// in parallel on a pool of several threads, with the standard library's
+/// sort on one (rayon's parallel sort is slower there: measured with
+/// bench_validate at 799,506 vertices, 1.35-1.42 s against 1.11-1.16).
+fn sort_distinct<T: Ord + Send>(keys: &mut [T]) {
+    if rayon::current_num_threads() > 1 {
+        keys.par_sort_unstable();
+    } else {
+        keys.sort_unstable();
+    }
+}
+
 fn sorted(mut t: [u32; 3]) -> [u32; 3] {
     t.sort_unstable();
     t
@@ -466,15 +493,16 @@ fn same_cycle(a: [u32; 3], b: [u32; 3]) -> bool {
 /// shared by more than two faces, boundary edges, and inconsistently
 /// oriented pairs, each with counts and the first offending edge.
 fn build_twins(triangles: &[[u32; 3]]) -> Result<(Vec<u32>, usize)> {
-    let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(3 * triangles.len());
-    for (f, t) in triangles.iter().enumerate() {
-        for i in 0..3 {
+    let mut keyed: Vec<(u64, u32)> = (0..3 * triangles.len())
+        .into_par_iter()
+        .map(|h| {
+            let (t, i) = (triangles[h / 3], h % 3);
             let (a, b) = (t[i], t[(i + 1) % 3]);
-            let key = ((a.min(b) as u64) << 32) | a.max(b) as u64;
-            keyed.push((key, (3 * f + i) as u32));
-        }
-    }
-    keyed.sort_unstable();
+            ((((a.min(b) as u64) << 32) | a.max(b) as u64), h as u32)
+        })
+        .collect();
+    // The keys are distinct (each holds its half-edge): the same order either way.
+    sort_distinct(&mut keyed);
     let origin = |h: u32| triangles[(h / 3) as usize][(h % 3) as usize];
     let mut twin = vec![NONE; keyed.len()];
     let mut groups: Vec<(usize, usize)> = Vec::with_capacity(keyed.len() / 2);

@@ -86,13 +86,16 @@ fn validate_and_map(
 ) -> Result<Output> {
     let t = Instant::now();
     progress.report(Stage::Validate, 0.0)?;
-    let mut mesh = Mesh::new(
-        positions,
-        triangles,
-        &ValidateOptions {
-            ignore_unreferenced: opts.ignore_unreferenced,
-        },
-    )?;
+    // On the call's threads (its loops and sorts are parallel).
+    let mut mesh = Threads::new(opts.threads)?.run(|| {
+        Mesh::new(
+            positions,
+            triangles,
+            &ValidateOptions {
+                ignore_unreferenced: opts.ignore_unreferenced,
+            },
+        )
+    })?;
     // The map does not walk the mesh: the twins were for validation.
     mesh.forget_twins();
     let validate_time = t.elapsed().as_secs_f64();

@@ -12,6 +12,7 @@
 //! changes a result.
 
 use glam::DVec3;
+use rayon::prelude::*;
 use robust::{Coord, Coord3D, orient2d, orient3d};
 
 fn c3(p: DVec3) -> Coord3D<f64> {
@@ -133,10 +134,13 @@ pub fn volume_sign(points: &[DVec3], tris: &[[u32; 3]]) -> i32 {
         return 0;
     }
     let max = tris
-        .iter()
-        .flatten()
-        .map(|&v| points[v as usize].abs().max_element())
-        .fold(0.0, f64::max);
+        .par_iter()
+        .map(|t| {
+            t.iter()
+                .map(|&v| points[v as usize].abs().max_element())
+                .fold(0.0, f64::max)
+        })
+        .reduce(|| 0.0, f64::max);
     if max == 0.0 {
         return 0;
     }
@@ -170,6 +174,9 @@ pub fn scale_pow2(x: f64, k: i32) -> f64 {
     x * pow(k1) * pow(k2)
 }
 
+/// Faces per chunk of [`volume_filter`]'s sums.
+const VOLUME_CHUNK: usize = 4096;
+
 fn volume_filter(points: &[DVec3], tris: &[[u32; 3]], k: i32) -> Option<i32> {
     let scaled = |v: u32| -> Option<DVec3> {
         let p = points[v as usize];
@@ -178,24 +185,40 @@ fn volume_filter(points: &[DVec3], tris: &[[u32; 3]], k: i32) -> Option<i32> {
         let ok = |x: f64, y: f64| (x == 0.0) == (y == 0.0) && (y == 0.0 || y.is_normal());
         (ok(p.x, q.x) && ok(p.y, q.y) && ok(p.z, q.z)).then_some(q)
     };
-    let mut c = DVec3::ZERO;
-    let mut count = 0usize;
-    for t in tris {
-        for &v in t {
-            c += scaled(v)?;
-            count += 1;
-        }
-    }
-    c /= count as f64;
-    let (mut vol, mut perm) = (0.0f64, 0.0f64);
-    for t in tris {
-        let [a, b, d] = [scaled(t[0])? - c, scaled(t[1])? - c, scaled(t[2])? - c];
-        vol += a.dot(b.cross(d));
-        let (a, b, d) = (a.abs(), b.abs(), d.abs());
-        perm += a.x * (b.y * d.z + b.z * d.y)
-            + a.y * (b.x * d.z + b.z * d.x)
-            + a.z * (b.x * d.y + b.y * d.x);
-    }
+    // Both sums in chunks of faces in parallel, the chunks' sums added in
+    // order (the same value for any number of threads). In chunks of k
+    // terms, m chunks, the sum's rounding error is bounded as a serial
+    // sum's of k + m <= n terms, within the bound below; only the sign is
+    // used, and the volume does not depend on the centre `c`.
+    let sums: Option<Vec<DVec3>> = tris
+        .par_chunks(VOLUME_CHUNK)
+        .map(|ts| {
+            let mut c = DVec3::ZERO;
+            for &v in ts.iter().flatten() {
+                c += scaled(v)?;
+            }
+            Some(c)
+        })
+        .collect();
+    let c = sums?.iter().fold(DVec3::ZERO, |a, &b| a + b) / (3 * tris.len()) as f64;
+    let parts: Option<Vec<(f64, f64)>> = tris
+        .par_chunks(VOLUME_CHUNK)
+        .map(|ts| {
+            let (mut vol, mut perm) = (0.0f64, 0.0f64);
+            for t in ts {
+                let [a, b, d] = [scaled(t[0])? - c, scaled(t[1])? - c, scaled(t[2])? - c];
+                vol += a.dot(b.cross(d));
+                let (a, b, d) = (a.abs(), b.abs(), d.abs());
+                perm += a.x * (b.y * d.z + b.z * d.y)
+                    + a.y * (b.x * d.z + b.z * d.x)
+                    + a.z * (b.x * d.y + b.y * d.x);
+            }
+            Some((vol, perm))
+        })
+        .collect();
+    let (vol, perm) = parts?
+        .iter()
+        .fold((0.0f64, 0.0f64), |(v, p), &(x, y)| (v + x, p + y));
     let n = tris.len() as f64;
     let u = f64::EPSILON / 2.0;
     let bound = (2.0 * n + 64.0) * u * perm * (1.0 + 1e-6) + (n + 1.0) * 64.0 * f64::MIN_POSITIVE;

@@ -487,3 +487,79 @@ fn checks_run_in_the_documented_order() {
         Status::MultipleComponents
     );
 }
+
+/// The checks of single elements run in parallel (20,480 faces: many
+/// pieces of work); each still names the first offending element in
+/// index order, whatever the number of threads.
+#[test]
+fn on_many_threads_the_first_fault_is_named() {
+    let (p, t) = shapes::icosphere(5);
+    assert_eq!(t.len(), 20480);
+    let named = |p: &[DVec3], t: &[[u32; 3]]| {
+        let messages: Vec<String> = [1, 2, 3]
+            .into_iter()
+            .map(|threads| {
+                let opts = Options {
+                    threads,
+                    ..Options::default()
+                };
+                match spherize::spherize(p, t, &opts, &mut Progress::none()) {
+                    Ok(_) => panic!("accepted"),
+                    Err(e) => e.message,
+                }
+            })
+            .collect();
+        assert!(messages.iter().all(|m| *m == messages[0]), "{messages:?}");
+        assert_eq!(
+            validate(p, t).err().map(|e| e.message),
+            Some(messages[0].clone())
+        );
+        messages[0].clone()
+    };
+    let n = p.len();
+    let mut bad = t.clone();
+    bad[15000][2] = n as u32 + 5;
+    bad[9000][1] = n as u32 + 1;
+    assert_eq!(
+        named(&p, &bad),
+        format!("face 9000 uses vertex {} but there are {n} vertices", n + 1)
+    );
+    let mut q = p.clone();
+    q[8000].x = f64::INFINITY;
+    q[3000].z = f64::NAN;
+    assert_eq!(
+        named(&q, &t),
+        "vertex 3000 has a non-finite coordinate (z = NaN)"
+    );
+    let mut bad = t.clone();
+    bad[20000] = [bad[20000][0], bad[20000][0], bad[20000][2]];
+    bad[12000] = [bad[12000][0], bad[12000][1], bad[12000][1]];
+    let r = bad[12000];
+    assert_eq!(
+        named(&p, &bad),
+        format!(
+            "face 12000 uses vertex {} twice ({}, {}, {})",
+            r[1], r[0], r[1], r[2]
+        )
+    );
+    // Two vertices moved onto a neighbour: the faces holding both have no area.
+    let mut q = p.clone();
+    let (far, near) = (t[18000], t[6000]);
+    q[far[1] as usize] = q[far[0] as usize];
+    q[near[1] as usize] = q[near[0] as usize];
+    let first = (0..t.len())
+        .find(|&f| {
+            [far, near]
+                .iter()
+                .any(|e| t[f].contains(&e[0]) && t[f].contains(&e[1]))
+        })
+        .unwrap();
+    let s = t[first];
+    assert_eq!(
+        named(&q, &t),
+        format!(
+            "face {first} has zero area: its corners (vertices {}, {}, {}) are collinear",
+            s[0], s[1], s[2]
+        )
+    );
+}
