@@ -74,10 +74,7 @@ impl Mesh {
         }
         // The checks of single elements run in parallel; each reports the
         // first offending element in index order, as a serial loop would.
-        if let Some(f) = triangles
-            .par_iter()
-            .position_first(|t| t.iter().any(|&v| v as usize >= n))
-        {
+        if let Some(f) = first(&triangles, |t| t.iter().any(|&v| v as usize >= n)) {
             let t = triangles[f];
             let v = t.into_iter().find(|&v| v as usize >= n).unwrap_or(t[0]);
             return err(
@@ -85,7 +82,7 @@ impl Mesh {
                 format!("face {f} uses vertex {v} but there are {n} vertices"),
             );
         }
-        if let Some(v) = positions.par_iter().position_first(|p| !p.is_finite()) {
+        if let Some(v) = first(&positions, |p| !p.is_finite()) {
             let p = positions[v];
             for (axis, c) in ["x", "y", "z"].iter().zip(p.to_array()) {
                 if !c.is_finite() {
@@ -96,10 +93,7 @@ impl Mesh {
                 }
             }
         }
-        if let Some(f) = triangles
-            .par_iter()
-            .position_first(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-        {
+        if let Some(f) = first(&triangles, |t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
             let t = triangles[f];
             let r = if t[0] == t[1] || t[0] == t[2] {
                 t[0]
@@ -314,7 +308,7 @@ impl Mesh {
                 }
             }
         };
-        let pinched = (0..n).into_par_iter().position_first(|v| {
+        let pinched = first_index(n, |v| {
             let start = self.vertex_he[v];
             start != NONE && fan(start) != degree[v]
         });
@@ -391,11 +385,11 @@ impl Mesh {
     }
 
     fn check_zero_area(&self) -> Result<()> {
-        let first = self.triangles.par_iter().position_first(|t| {
+        let zero = first(&self.triangles, |t| {
             let [a, b, c] = t.map(|v| self.positions[v as usize]);
             crate::predicates::collinear(a, b, c)
         });
-        match first {
+        match zero {
             Some(f) => {
                 let t = self.triangles[f];
                 err(
@@ -446,11 +440,12 @@ impl Mesh {
 /// surface doubles back on itself); those fall through to the edge check,
 /// where their edges are shared by more than two faces, and are named there.
 fn check_duplicate_faces(triangles: &[[u32; 3]]) -> Result<()> {
-    let mut keys: Vec<([u32; 3], u32)> = triangles
-        .par_iter()
-        .enumerate()
-        .map(|(f, t)| (sorted(*t), f as u32))
-        .collect();
+    let keys = |f: usize| (sorted(triangles[f]), f as u32);
+    let mut keys: Vec<([u32; 3], u32)> = if parallel() {
+        (0..triangles.len()).into_par_iter().map(keys).collect()
+    } else {
+        (0..triangles.len()).map(keys).collect()
+    };
     // The keys are distinct (each holds its face): the same order either way.
     sort_distinct(&mut keys);
     for w in keys.windows(2) {
@@ -468,12 +463,41 @@ fn check_duplicate_faces(triangles: &[[u32; 3]]) -> Result<()> {
     Ok(())
 }
 
-/// Sorts keys that are all distinct (so any sort gives the same order):
-/// in parallel on a pool of several threads, with the standard library's
-/// sort on one (rayon's parallel sort is slower there: measured with
-/// bench_validate at 799,506 vertices, 1.35-1.42 s against 1.11-1.16).
+/// Whether validation runs in parallel: on a worker of a pool of several
+/// threads (the pipeline validates on its call's pool). Called from
+/// elsewhere it stays on the calling thread and does not start rayon's
+/// global pool, whose workers' first allocations reserve address space of
+/// their own (see `optimize::Threads`): under an address-space limit, the
+/// command's memory probe after validation then refused a small mesh.
+/// Either way the same checks report the same element.
+pub(crate) fn parallel() -> bool {
+    rayon::current_thread_index().is_some() && rayon::current_num_threads() > 1
+}
+
+/// The first of `items` that is `bad`, in index order.
+fn first<T: Sync>(items: &[T], bad: impl Fn(&T) -> bool + Sync + Send) -> Option<usize> {
+    if parallel() {
+        items.par_iter().position_first(bad)
+    } else {
+        items.iter().position(bad)
+    }
+}
+
+/// The first index below `n` that is `bad`.
+fn first_index(n: usize, bad: impl Fn(usize) -> bool + Sync + Send) -> Option<usize> {
+    if parallel() {
+        (0..n).into_par_iter().position_first(bad)
+    } else {
+        (0..n).position(bad)
+    }
+}
+
+/// Sorts keys that are all distinct (so any sort gives the same order),
+/// in parallel when validation is ([`parallel`]; rayon's parallel sort on
+/// a one-thread pool was slower than the standard library's: measured
+/// with bench_validate at 799,506 vertices, 1.35-1.42 s against 1.11-1.16).
 fn sort_distinct<T: Ord + Send>(keys: &mut [T]) {
-    if rayon::current_num_threads() > 1 {
+    if parallel() {
         keys.par_sort_unstable();
     } else {
         keys.sort_unstable();
@@ -493,14 +517,16 @@ fn same_cycle(a: [u32; 3], b: [u32; 3]) -> bool {
 /// shared by more than two faces, boundary edges, and inconsistently
 /// oriented pairs, each with counts and the first offending edge.
 fn build_twins(triangles: &[[u32; 3]]) -> Result<(Vec<u32>, usize)> {
-    let mut keyed: Vec<(u64, u32)> = (0..3 * triangles.len())
-        .into_par_iter()
-        .map(|h| {
-            let (t, i) = (triangles[h / 3], h % 3);
-            let (a, b) = (t[i], t[(i + 1) % 3]);
-            ((((a.min(b) as u64) << 32) | a.max(b) as u64), h as u32)
-        })
-        .collect();
+    let key = |h: usize| {
+        let (t, i) = (triangles[h / 3], h % 3);
+        let (a, b) = (t[i], t[(i + 1) % 3]);
+        ((((a.min(b) as u64) << 32) | a.max(b) as u64), h as u32)
+    };
+    let mut keyed: Vec<(u64, u32)> = if parallel() {
+        (0..3 * triangles.len()).into_par_iter().map(key).collect()
+    } else {
+        (0..3 * triangles.len()).map(key).collect()
+    };
     // The keys are distinct (each holds its half-edge): the same order either way.
     sort_distinct(&mut keyed);
     let origin = |h: u32| triangles[(h / 3) as usize][(h % 3) as usize];

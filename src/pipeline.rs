@@ -76,18 +76,23 @@ fn admit(opts: &Options, n: usize, m: usize) -> Result<()> {
     probe_memory(MemoryEstimate::map(opts), n, m, "mapping")
 }
 
-/// Validation, then (in [`spherize_mesh`]) the map, of arrays that
-/// [`admit`] has let through.
+/// Validation, then the map ([`map_mesh`]), of arrays that [`admit`] has
+/// let through, both on one pool of the call's threads made after that
+/// memory probe: worker threads reserve address space of their own
+/// (glibc's per-thread arenas), and under an address-space limit (`ulimit
+/// -v`) a probe after them refused a small mesh that fits (the memory
+/// test of the command), so the map does not probe again here.
 fn validate_and_map(
     positions: Vec<DVec3>,
     triangles: Vec<[u32; 3]>,
     opts: &Options,
     progress: &mut Progress,
 ) -> Result<Output> {
+    let threads = Threads::new(opts.threads)?;
     let t = Instant::now();
     progress.report(Stage::Validate, 0.0)?;
-    // On the call's threads (its loops and sorts are parallel).
-    let mut mesh = Threads::new(opts.threads)?.run(|| {
+    // Its checks and sorts are parallel.
+    let mut mesh = threads.run(|| {
         Mesh::new(
             positions,
             triangles,
@@ -99,7 +104,7 @@ fn validate_and_map(
     // The map does not walk the mesh: the twins were for validation.
     mesh.forget_twins();
     let validate_time = t.elapsed().as_secs_f64();
-    let mut out = spherize_mesh(&mesh, opts, progress)?;
+    let mut out = map_mesh(&mesh, opts, &threads, progress)?;
     out.report.time_validate = validate_time;
     out.report.time_total += validate_time;
     Ok(out)
@@ -108,8 +113,18 @@ fn validate_and_map(
 /// Maps an already validated mesh.
 pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Result<Output> {
     admit(opts, mesh.vertex_count(), mesh.face_count())?;
-    let start = Instant::now();
     let threads = Threads::new(opts.threads)?;
+    map_mesh(mesh, opts, &threads, progress)
+}
+
+/// The map of a validated mesh that [`admit`] has let through, on `threads`.
+fn map_mesh(
+    mesh: &Mesh,
+    opts: &Options,
+    threads: &Threads,
+    progress: &mut Progress,
+) -> Result<Output> {
+    let start = Instant::now();
     let mut report = Report {
         input_vertices: mesh.vertex_count() as u64,
         input_faces: mesh.face_count() as u64,
@@ -137,7 +152,7 @@ pub fn spherize_mesh(mesh: &Mesh, opts: &Options, progress: &mut Progress) -> Re
             &tris,
             &pose,
             opts,
-            &threads,
+            threads,
             progress,
             &mut report,
         )?,

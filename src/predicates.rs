@@ -133,14 +133,16 @@ pub fn volume_sign(points: &[DVec3], tris: &[[u32; 3]]) -> i32 {
     if tris.is_empty() {
         return 0;
     }
-    let max = tris
-        .par_iter()
-        .map(|t| {
-            t.iter()
-                .map(|&v| points[v as usize].abs().max_element())
-                .fold(0.0, f64::max)
-        })
-        .reduce(|| 0.0, f64::max);
+    let largest = |t: &[u32; 3]| {
+        t.iter()
+            .map(|&v| points[v as usize].abs().max_element())
+            .fold(0.0, f64::max)
+    };
+    let max = if crate::mesh::parallel() {
+        tris.par_iter().map(largest).reduce(|| 0.0, f64::max)
+    } else {
+        tris.iter().map(largest).fold(0.0, f64::max)
+    };
     if max == 0.0 {
         return 0;
     }
@@ -190,35 +192,54 @@ fn volume_filter(points: &[DVec3], tris: &[[u32; 3]], k: i32) -> Option<i32> {
     // terms, m chunks, the sum's rounding error is bounded as a serial
     // sum's of k + m <= n terms, within the bound below; only the sign is
     // used, and the volume does not depend on the centre `c`.
-    let sums: Option<Vec<DVec3>> = tris
-        .par_chunks(VOLUME_CHUNK)
-        .map(|ts| {
-            let mut c = DVec3::ZERO;
-            for &v in ts.iter().flatten() {
-                c += scaled(v)?;
-            }
-            Some(c)
-        })
-        .collect();
-    let c = sums?.iter().fold(DVec3::ZERO, |a, &b| a + b) / (3 * tris.len()) as f64;
-    let parts: Option<Vec<(f64, f64)>> = tris
-        .par_chunks(VOLUME_CHUNK)
-        .map(|ts| {
-            let (mut vol, mut perm) = (0.0f64, 0.0f64);
-            for t in ts {
-                let [a, b, d] = [scaled(t[0])? - c, scaled(t[1])? - c, scaled(t[2])? - c];
-                vol += a.dot(b.cross(d));
-                let (a, b, d) = (a.abs(), b.abs(), d.abs());
-                perm += a.x * (b.y * d.z + b.z * d.y)
-                    + a.y * (b.x * d.z + b.z * d.x)
-                    + a.z * (b.x * d.y + b.y * d.x);
-            }
-            Some((vol, perm))
-        })
-        .collect();
-    let (vol, perm) = parts?
-        .iter()
-        .fold((0.0f64, 0.0f64), |(v, p), &(x, y)| (v + x, p + y));
+    // (Collected into vectors allocated here: a worker thread's first
+    // allocation reserves an arena of its own, see `optimize::Threads`.)
+    let centre = |ts: &[[u32; 3]]| {
+        let mut c = DVec3::ZERO;
+        for &v in ts.iter().flatten() {
+            c += scaled(v)?;
+        }
+        Some(c)
+    };
+    let mut sums: Vec<Option<DVec3>> = Vec::new();
+    if crate::mesh::parallel() {
+        tris.par_chunks(VOLUME_CHUNK)
+            .map(centre)
+            .collect_into_vec(&mut sums);
+    } else {
+        sums.extend(tris.chunks(VOLUME_CHUNK).map(centre));
+    }
+    let mut c = DVec3::ZERO;
+    for s in sums {
+        c += s?;
+    }
+    let c = c / (3 * tris.len()) as f64;
+    let volume = |ts: &[[u32; 3]]| {
+        let (mut vol, mut perm) = (0.0f64, 0.0f64);
+        for t in ts {
+            let [a, b, d] = [scaled(t[0])? - c, scaled(t[1])? - c, scaled(t[2])? - c];
+            vol += a.dot(b.cross(d));
+            let (a, b, d) = (a.abs(), b.abs(), d.abs());
+            perm += a.x * (b.y * d.z + b.z * d.y)
+                + a.y * (b.x * d.z + b.z * d.x)
+                + a.z * (b.x * d.y + b.y * d.x);
+        }
+        Some((vol, perm))
+    };
+    let mut parts: Vec<Option<(f64, f64)>> = Vec::new();
+    if crate::mesh::parallel() {
+        tris.par_chunks(VOLUME_CHUNK)
+            .map(volume)
+            .collect_into_vec(&mut parts);
+    } else {
+        parts.extend(tris.chunks(VOLUME_CHUNK).map(volume));
+    }
+    let (mut vol, mut perm) = (0.0f64, 0.0f64);
+    for part in parts {
+        let (v, p) = part?;
+        vol += v;
+        perm += p;
+    }
     let n = tris.len() as f64;
     let u = f64::EPSILON / 2.0;
     let bound = (2.0 * n + 64.0) * u * perm * (1.0 + 1e-6) + (n + 1.0) * 64.0 * f64::MIN_POSITIVE;

@@ -52,10 +52,11 @@ use vertex::{StarFace, vertex_step};
 /// the metrics): a pool of its own per call, so that
 /// `threads` is honoured and calls do not share workers. Results never
 /// depend on the number of threads (colour classes, sums in fixed chunks).
-/// Validation stays on the calling thread: it runs before the memory
-/// probe of the map, and worker threads reserve address space of their own
-/// (glibc's per-thread arenas), which under an address-space limit
-/// (`ulimit -v`) made the probe refuse a small mesh that fits.
+/// The pipeline makes one pool per call, after its memory probe: worker
+/// threads reserve address space of their own (glibc's per-thread arenas),
+/// which under an address-space limit (`ulimit -v`) made a later probe
+/// refuse a small mesh that fits. Validation runs on the pool too, before
+/// the map, which then does not probe again.
 pub struct Threads {
     pool: rayon::ThreadPool,
 }
