@@ -40,7 +40,11 @@ pub struct Mesh {
 
 impl Mesh {
     /// Validates `positions` and `triangles` and builds the connectivity.
-    /// Returns a typed error naming the first offending element.
+    /// Returns a typed error naming the first offending element. Called on
+    /// a worker of a rayon pool of several threads (as the pipeline does,
+    /// on its call's pool), its checks and sorts run on that pool;
+    /// elsewhere on the calling thread alone. The mesh and the error are
+    /// the same either way.
     pub fn new(
         positions: Vec<DVec3>,
         triangles: Vec<[u32; 3]>,
