@@ -302,20 +302,7 @@ impl Mesh {
         // The fan around each vertex from its outgoing half-edge, in
         // parallel; the first vertex whose fan misses some of its faces
         // is pinched.
-        let fan = |start: u32| {
-            let (mut count, mut h) = (0u32, start);
-            loop {
-                count += 1;
-                h = self.rotate(h);
-                if h == start {
-                    return count;
-                }
-            }
-        };
-        let pinched = first_index(n, |v| {
-            let start = self.vertex_he[v];
-            start != NONE && fan(start) != degree[v]
-        });
+        let pinched = first_index(n, |v| self.ring(v as u32).count() != degree[v] as usize);
         let Some(v) = pinched else {
             return Ok(());
         };
@@ -323,22 +310,12 @@ impl Mesh {
         // rotation among v's outgoing half-edges.
         let v = v as u32;
         let mut seen = vec![false; 3 * self.triangles.len()];
-        let mark = |s: u32, seen: &mut [bool]| {
-            let mut h = s;
-            loop {
-                seen[h as usize] = true;
-                h = self.rotate(h);
-                if h == s {
-                    break;
-                }
-            }
-        };
-        mark(self.vertex_he[v as usize], &mut seen);
+        self.around(self.vertex_he[v as usize], |h| seen[h as usize] = true);
         let mut fans = 1;
         for s in (0..3 * self.triangles.len() as u32).filter(|&h| self.origin(h) == v) {
             if !seen[s as usize] {
                 fans += 1;
-                mark(s, &mut seen);
+                self.around(s, |h| seen[h as usize] = true);
             }
         }
         err(
@@ -348,6 +325,19 @@ impl Mesh {
                 degree[v as usize]
             ),
         )
+    }
+
+    /// Visits the outgoing half-edges of one fan around the origin of
+    /// `start`, from `start`, until the rotation comes back to it.
+    fn around(&self, start: u32, mut visit: impl FnMut(u32)) {
+        let mut h = start;
+        loop {
+            visit(h);
+            h = self.rotate(h);
+            if h == start {
+                break;
+            }
+        }
     }
 
     fn check_connected(&self) -> Result<()> {
@@ -444,12 +434,8 @@ impl Mesh {
 /// surface doubles back on itself); those fall through to the edge check,
 /// where their edges are shared by more than two faces, and are named there.
 fn check_duplicate_faces(triangles: &[[u32; 3]]) -> Result<()> {
-    let keys = |f: usize| (sorted(triangles[f]), f as u32);
-    let mut keys: Vec<([u32; 3], u32)> = if parallel() {
-        (0..triangles.len()).into_par_iter().map(keys).collect()
-    } else {
-        (0..triangles.len()).map(keys).collect()
-    };
+    let mut keys: Vec<([u32; 3], u32)> =
+        map_indices(triangles.len(), |f| (sorted(triangles[f]), f as u32));
     // The keys are distinct (each holds its face): the same order either way.
     sort_distinct(&mut keys);
     for w in keys.windows(2) {
@@ -480,11 +466,7 @@ pub(crate) fn parallel() -> bool {
 
 /// The first of `items` that is `bad`, in index order.
 fn first<T: Sync>(items: &[T], bad: impl Fn(&T) -> bool + Sync + Send) -> Option<usize> {
-    if parallel() {
-        items.par_iter().position_first(bad)
-    } else {
-        items.iter().position(bad)
-    }
+    first_index(items.len(), |i| bad(&items[i]))
 }
 
 /// The first index below `n` that is `bad`.
@@ -493,6 +475,18 @@ fn first_index(n: usize, bad: impl Fn(usize) -> bool + Sync + Send) -> Option<us
         (0..n).into_par_iter().position_first(bad)
     } else {
         (0..n).position(bad)
+    }
+}
+
+/// `f(0), ..., f(n - 1)` in order, computed in parallel when validation is
+/// ([`parallel`]), into a vector allocated on the calling thread.
+pub(crate) fn map_indices<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    if parallel() {
+        let mut out = Vec::new();
+        (0..n).into_par_iter().map(f).collect_into_vec(&mut out);
+        out
+    } else {
+        (0..n).map(f).collect()
     }
 }
 
@@ -521,16 +515,11 @@ fn same_cycle(a: [u32; 3], b: [u32; 3]) -> bool {
 /// shared by more than two faces, boundary edges, and inconsistently
 /// oriented pairs, each with counts and the first offending edge.
 fn build_twins(triangles: &[[u32; 3]]) -> Result<(Vec<u32>, usize)> {
-    let key = |h: usize| {
+    let mut keyed: Vec<(u64, u32)> = map_indices(3 * triangles.len(), |h| {
         let (t, i) = (triangles[h / 3], h % 3);
         let (a, b) = (t[i], t[(i + 1) % 3]);
         ((((a.min(b) as u64) << 32) | a.max(b) as u64), h as u32)
-    };
-    let mut keyed: Vec<(u64, u32)> = if parallel() {
-        (0..3 * triangles.len()).into_par_iter().map(key).collect()
-    } else {
-        (0..3 * triangles.len()).map(key).collect()
-    };
+    });
     // The keys are distinct (each holds its half-edge): the same order either way.
     sort_distinct(&mut keyed);
     let origin = |h: u32| triangles[(h / 3) as usize][(h % 3) as usize];

@@ -531,13 +531,8 @@ mod tests {
         };
         let base = [DVec3::Z, ring(0.0), ring(1.0), ring(2.0)];
         let tris = [[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
-        let mut x: u64 = 99;
-        let mut rnd = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::random::Rng::new(99);
+        let mut rnd = || rng.range(-1.0, 1.0);
         let (mut tested, mut misleading) = (0, 0);
         for _ in 0..400 {
             let q = glam::DQuat::from_xyzw(rnd(), rnd(), rnd(), rnd()).normalize();

@@ -192,8 +192,9 @@ fn volume_filter(points: &[DVec3], tris: &[[u32; 3]], k: i32) -> Option<i32> {
     // terms, m chunks, the sum's rounding error is bounded as a serial
     // sum's of k + m <= n terms, within the bound below; only the sign is
     // used, and the volume does not depend on the centre `c`.
-    // (Collected into vectors allocated here: a worker thread's first
-    // allocation reserves an arena of its own, see `optimize::Threads`.)
+    // (`map_indices` collects into vectors allocated here: a worker
+    // thread's first allocation reserves an arena of its own, see
+    // `optimize::Threads`.)
     let centre = |ts: &[[u32; 3]]| {
         let mut c = DVec3::ZERO;
         for &v in ts.iter().flatten() {
@@ -201,14 +202,9 @@ fn volume_filter(points: &[DVec3], tris: &[[u32; 3]], k: i32) -> Option<i32> {
         }
         Some(c)
     };
-    let mut sums: Vec<Option<DVec3>> = Vec::new();
-    if crate::mesh::parallel() {
-        tris.par_chunks(VOLUME_CHUNK)
-            .map(centre)
-            .collect_into_vec(&mut sums);
-    } else {
-        sums.extend(tris.chunks(VOLUME_CHUNK).map(centre));
-    }
+    let chunks = tris.len().div_ceil(VOLUME_CHUNK);
+    let chunk = |i: usize| &tris[i * VOLUME_CHUNK..((i + 1) * VOLUME_CHUNK).min(tris.len())];
+    let sums = crate::mesh::map_indices(chunks, |i| centre(chunk(i)));
     let mut c = DVec3::ZERO;
     for s in sums {
         c += s?;
@@ -226,14 +222,7 @@ fn volume_filter(points: &[DVec3], tris: &[[u32; 3]], k: i32) -> Option<i32> {
         }
         Some((vol, perm))
     };
-    let mut parts: Vec<Option<(f64, f64)>> = Vec::new();
-    if crate::mesh::parallel() {
-        tris.par_chunks(VOLUME_CHUNK)
-            .map(volume)
-            .collect_into_vec(&mut parts);
-    } else {
-        parts.extend(tris.chunks(VOLUME_CHUNK).map(volume));
-    }
+    let parts = crate::mesh::map_indices(chunks, |i| volume(chunk(i)));
     let (mut vol, mut perm) = (0.0f64, 0.0f64);
     for part in parts {
         let (v, p) = part?;
