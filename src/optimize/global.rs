@@ -17,6 +17,18 @@
 //! and the step is at most 0.8 of the smallest over the faces. Then Armijo
 //! backtracking on the energy, and the exact check of every face on the
 //! stored, rounded unit vectors (halving again if one fails).
+//!
+//! Two things keep the few nearly degenerate faces from stopping the step
+//! of the whole mesh (their barrier gradients are up to 1e8 times the
+//! rest's, and their cubic's root near 0): the gradient is clipped at
+//! [`CLIP`] times its 90th percentile before the solve
+//! ([`clip_gradient`]; the slope of the line search is the true one), and
+//! the vertices of the faces whose bound is below the step the rest may
+//! take stand still in this step ([`freeze_blocking`]). That step is a
+//! displacement: at most 4 times the largest move of the last accepted
+//! step and at most [`MAX_MOVE`]. Without them, measured on the shared
+//! meshes, every global step after the first of a phase gained 1e-3 to
+//! 1e-7 of the energy against 1e-1 to 1e-2 for a sweep of local moves.
 
 use glam::DVec3;
 
@@ -50,8 +62,12 @@ pub struct Global {
     /// direction of the step and the trial positions of its line search
     /// ([`Buffers::spare`]: 48 bytes per vertex fewer than vectors of their own).
     cg: Buffers<DVec3>,
-    /// The last accepted step length (the next starts at most at 4 times it).
-    t_last: f64,
+    /// Per vertex: the factor by which [`clip_gradient`] shortened its
+    /// gradient (1 where it did not).
+    scale: Vec<f64>,
+    /// The largest displacement of a vertex in the last accepted step
+    /// (radians, nearly; the next may move a vertex at most 4 times as far).
+    moved_last: f64,
 }
 
 impl Global {
@@ -65,7 +81,8 @@ impl Global {
             x: z.clone(),
             g: z,
             cg: Buffers::new(n, DVec3::ZERO),
-            t_last: f64::INFINITY,
+            scale: vec![1.0; n],
+            moved_last: f64::INFINITY,
         }
     }
 
@@ -121,7 +138,10 @@ impl Global {
             return (false, Energies::INFINITE);
         }
         let e0 = Energies::of(e0, &self.fe, refs);
+        // The direction from the clipped gradient, the slope from the true one.
+        clip_gradient(&mut self.g, &mut self.scale);
         self.solve(mesh.neighbours());
+        unclip_gradient(&mut self.g, &self.scale);
         let (dir, trial) = self.cg.spare();
         // The direction: -X, tangent at each vertex.
         dir.par_iter_mut()
@@ -129,16 +149,20 @@ impl Global {
             .zip(self.x.par_iter())
             .zip(pos.par_iter())
             .for_each(|((d, x), q)| *d = -(*x - x.dot(*q) * *q));
+        let reach = (4.0 * self.moved_last).min(MAX_MOVE);
+        let t0 = reach / longest(dir);
+        freeze_blocking(mesh, pos, dir, t0);
         let slope = dot(&self.g, dir);
         if !(slope < 0.0) {
             self.x.iter_mut().for_each(|x| *x = DVec3::ZERO);
             return (false, e0);
         }
         let t_max = max_step(tris, pos, dir, &mut self.fe);
-        let t = (0.8 * t_max).min(4.0 * self.t_last);
+        let t = (0.8 * t_max).min(t0);
         if !(t > 0.0 && t.is_finite()) {
             return (false, e0);
         }
+        let dmax = longest(dir);
         let taken = search(
             tris,
             sphere,
@@ -152,15 +176,152 @@ impl Global {
         );
         match taken {
             Some(t) => {
-                self.t_last = t;
+                self.moved_last = t * dmax;
                 (true, e0)
             }
             None => {
-                self.t_last = t * 0.5f64.powi(HALVINGS as i32 + 1);
+                self.moved_last = t * dmax * 0.5f64.powi(HALVINGS as i32 + 1);
                 (false, e0)
             }
         }
     }
+}
+
+/// The largest displacement a global step may give a vertex (the length
+/// of its tangent move before renormalization, nearly radians).
+const MAX_MOVE: f64 = 0.05;
+
+/// A vertex's gradient counts at most this many times the 90th
+/// percentile of the gradients' lengths in the direction of a step.
+const CLIP: f64 = 3.0;
+
+/// Shortens every gradient of `g` longer than [`CLIP`] times the 90th
+/// percentile of their lengths to that length, and records the factor in
+/// `scale` (1 where it kept the gradient; one value per vertex, also the
+/// scratch of the percentile).
+///
+/// A few faces next to degenerate hold gradients up to 1e8 times the
+/// rest's (the barrier of the energy); unclipped, they make the whole
+/// direction and bound its step near 0, and the mesh stands still.
+fn clip_gradient(g: &mut [DVec3], scale: &mut [f64]) {
+    let lens = &mut *scale;
+    lens.par_iter_mut()
+        .with_min_len(MIN_LEN)
+        .zip(g.par_iter())
+        .for_each(|(l, g)| *l = g.length());
+    if lens.is_empty() {
+        return;
+    }
+    let k = lens.len() * 9 / 10;
+    let cap = CLIP * *lens.select_nth_unstable_by(k, |a, b| a.total_cmp(b)).1;
+    scale
+        .par_iter_mut()
+        .with_min_len(MIN_LEN)
+        .zip(g.par_iter_mut())
+        .for_each(|(s, g)| {
+            let l = g.length();
+            *s = 1.0;
+            if l > cap && cap > 0.0 {
+                *s = l / cap;
+                *g *= cap / l;
+            }
+        });
+}
+
+/// Undoes [`clip_gradient`] (up to rounding).
+fn unclip_gradient(g: &mut [DVec3], scale: &[f64]) {
+    g.par_iter_mut()
+        .with_min_len(MIN_LEN)
+        .zip(scale.par_iter())
+        .for_each(|(g, s)| {
+            if *s != 1.0 {
+                *g *= *s;
+            }
+        });
+}
+
+/// The longest vector of `dir`.
+fn longest(dir: &[DVec3]) -> f64 {
+    dir.par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|d| d.length_squared())
+        .reduce(|| 0.0, f64::max)
+        .sqrt()
+}
+
+/// Rounds of [`freeze_blocking`].
+const FREEZE_ROUNDS: usize = 8;
+
+/// Sets to zero the direction of the vertices of every face that the
+/// cubic bound of [`max_step`] stops before step `t` (its lower-bound
+/// polynomial is not positive at `t`), in rounds, because a frozen vertex
+/// changes the bound of its other faces: the first round tests every
+/// face, the next ones the faces around the vertices the round before
+/// froze (the others' directions are as they were). A face whose three
+/// corners stand still passes, so the rounds end; after
+/// [`FREEZE_ROUNDS`] the step bound takes care of any face left. Each
+/// round reads the directions as the round before left them, so the
+/// result is the same for any thread count.
+///
+/// Without this, the few faces that are nearly degenerate stop the step
+/// of every vertex at a fraction of what the rest of the mesh could take.
+fn freeze_blocking(mesh: &FixedMesh, pos: &[DVec3], dir: &mut [DVec3], t: f64) {
+    if !(t > 0.0 && t.is_finite()) {
+        return;
+    }
+    let tris = mesh.tris();
+    let blocks = |tr: &[u32; 3], d: &[DVec3]| {
+        let (c0, c1, c2, c3) = cubic(tr, pos, d);
+        let at_t = c0 + t * (c1 + t * (c2 + t * c3));
+        at_t.is_nan() || at_t <= 0.0
+    };
+    let d: &[DVec3] = dir;
+    let mut frozen: Vec<u32> = tris
+        .par_iter()
+        .with_min_len(MIN_LEN)
+        .filter(|tr| blocks(tr, d))
+        .flat_map_iter(|tr| tr.iter().copied())
+        .collect();
+    for round in 1..=FREEZE_ROUNDS {
+        frozen.retain(|&v| dir[v as usize] != DVec3::ZERO);
+        frozen.sort_unstable();
+        frozen.dedup();
+        if frozen.is_empty() || round == FREEZE_ROUNDS {
+            for &v in &frozen {
+                dir[v as usize] = DVec3::ZERO;
+            }
+            return;
+        }
+        for &v in &frozen {
+            dir[v as usize] = DVec3::ZERO;
+        }
+        let mut around: Vec<u32> = frozen
+            .iter()
+            .flat_map(|&v| mesh.faces_of(v).iter().copied())
+            .collect();
+        around.sort_unstable();
+        around.dedup();
+        let d: &[DVec3] = dir;
+        frozen = around
+            .par_iter()
+            .with_min_len(MIN_LEN)
+            .filter(|&&f| blocks(&tris[f as usize], d))
+            .flat_map_iter(|&f| tris[f as usize].iter().copied())
+            .collect();
+    }
+}
+
+/// The coefficients of a face's orientation cubic along `dir`, with the
+/// non-constant ones replaced by their negative parts (the lower bound of
+/// [`max_step`]).
+fn cubic(t: &[u32; 3], pos: &[DVec3], dir: &[DVec3]) -> (f64, f64, f64, f64) {
+    let [pi, pj, pk] = t.map(|v| pos[v as usize]);
+    let [di, dj, dk] = t.map(|v| dir[v as usize]);
+    let c0 = pi.dot(pj.cross(pk));
+    let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
+    let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
+    let c3 = di.dot(dj.cross(dk));
+    (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
 }
 
 /// A face's energy per unit of its reference area counts at most this
@@ -325,15 +486,7 @@ pub(super) fn max_step(
     dir: &[DVec3],
     scratch: &mut [f64],
 ) -> f64 {
-    let coeffs = |t: &[u32; 3]| {
-        let [pi, pj, pk] = t.map(|v| pos[v as usize]);
-        let [di, dj, dk] = t.map(|v| dir[v as usize]);
-        let c0 = pi.dot(pj.cross(pk));
-        let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
-        let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
-        let c3 = di.dot(dj.cross(dk));
-        (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
-    };
+    let coeffs = |t: &[u32; 3]| cubic(t, pos, dir);
     scratch
         .par_iter_mut()
         .with_min_len(MIN_LEN)
@@ -456,6 +609,74 @@ pub(super) fn safe_root(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The octahedron on the unit sphere, outward.
+    fn octahedron() -> (Vec<DVec3>, Vec<[u32; 3]>) {
+        let pos = vec![
+            DVec3::X,
+            -DVec3::X,
+            DVec3::Y,
+            -DVec3::Y,
+            DVec3::Z,
+            -DVec3::Z,
+        ];
+        let tris = vec![
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ];
+        (pos, tris)
+    }
+
+    #[test]
+    fn freezing_lets_the_rest_take_the_step() {
+        let (pos, tris) = octahedron();
+        let mesh = FixedMesh::new(pos.len(), &tris);
+        let mut fe = vec![0.0; tris.len()];
+        // The top vertex pushed through the centre (its four faces
+        // degenerate at t = 1/3), the others turned a little about the Z
+        // axis, which alone could go on to 10.
+        let mut dir: Vec<DVec3> = pos.iter().map(|p| 0.01 * DVec3::Z.cross(*p)).collect();
+        dir[4] = -3.0 * DVec3::Z;
+        assert!(max_step(&tris, &pos, &dir, &mut fe) < 1.0);
+        let before = dir.clone();
+        freeze_blocking(&mesh, &pos, &mut dir, 10.0);
+        assert!(max_step(&tris, &pos, &dir, &mut fe) >= 10.0);
+        // The top and its ring stand still; the bottom keeps its rotation.
+        for v in [0, 1, 2, 3, 4] {
+            assert_eq!(dir[v], DVec3::ZERO, "vertex {v}");
+        }
+        assert_eq!(dir[5], before[5]);
+    }
+
+    #[test]
+    fn clipping_shortens_only_the_outliers_and_is_undone() {
+        let mut g: Vec<DVec3> = (0..20)
+            .map(|i| DVec3::new(1.0 + i as f64 * 0.01, 0.0, 0.0))
+            .collect();
+        g[7] = DVec3::new(0.0, 1e8, 0.0);
+        let orig = g.clone();
+        let mut scale = vec![0.0; g.len()];
+        clip_gradient(&mut g, &mut scale);
+        // The 90th percentile is 1.19: the outlier is cut to 3 times it,
+        // in its own direction; the rest are as they were.
+        assert!(
+            (g[7].y - 3.0 * 1.19).abs() < 1e-12 && g[7].x == 0.0,
+            "{}",
+            g[7]
+        );
+        for v in (0..20).filter(|&v| v != 7) {
+            assert_eq!(g[v], orig[v]);
+            assert_eq!(scale[v], 1.0);
+        }
+        unclip_gradient(&mut g, &scale);
+        assert!((g[7] - orig[7]).length() < 1e-6, "{}", g[7]);
+    }
 
     #[test]
     fn safe_root_is_below_the_root() {

@@ -660,8 +660,12 @@ mod tests {
                 energy_of(&gradient, &refs, &tris, w),
                 energy_of(&newton, &refs, &tris, w),
             );
+            // Since the global gradient step clips and freezes (see
+            // global.rs), its phase ends as low as Newton's: 2.2308
+            // against 2.2401 on the starfish, 1.8690 against 1.8567 on
+            // the dumbbell.
             assert!(
-                en < eg && eg < before,
+                en < 1.01 * eg && eg < before,
                 "{}: {before} -> gradient {eg}, newton {en}",
                 s.name
             );
