@@ -23,12 +23,27 @@ pub enum Curvature {
     K,
 }
 
+/// The area weight of the default energy, [`Energy::Balanced`].
+///
+/// Chosen with `energy_study --weight 0.75 --weight 0.8 --weight 0.85` on
+/// the eight shared meshes once the global step stopped stalling (it was
+/// 0.75 before; the angle term's square kept at 1 up to 0.85, see
+/// [`crate::optimize::energy::angle_square`]): four of the eight meshes
+/// have both figures at or below Praun-Hoppe's at each of the three
+/// weights, but at 0.85 the log-area std is lower on all eight (spot
+/// 0.254 at 0.75, 0.233 at 0.85; homer 0.602, 0.559), and the D_A mean
+/// stays below theirs except on blobby (0.088 against 0.073, which needs
+/// less than about 0.78) and nefertiti (0.64 against 0.617). The area is
+/// the larger gap to Praun-Hoppe (limbs shrunk); cactus and dino miss
+/// their log-area std at any weight up to 0.9.
+pub const BALANCED_AREA_WEIGHT: f64 = 0.85;
+
 /// What the optimizer of the sphere embedding ([`crate::optimize`]) minimizes.
 /// Each is a preset of the weight between area and angle distortion
 /// ([`Energy::area_weight`]); [`Options::area_weight`] overrides it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Energy {
-    /// Area and angles together (area weight 0.75). Default.
+    /// Area and angles together (area weight [`BALANCED_AREA_WEIGHT`], 0.85). Default.
     Balanced,
     /// Angles only (area weight 0): a conformal map, as far as bijectivity
     /// allows. Its final phase takes projected Newton steps, as with
@@ -45,7 +60,7 @@ impl Energy {
     /// The weight of the area term of this energy, in [0, 1].
     pub fn area_weight(self) -> f64 {
         match self {
-            Energy::Balanced => 0.75,
+            Energy::Balanced => BALANCED_AREA_WEIGHT,
             Energy::Conformal => 0.0,
             Energy::Authalic => 0.97,
         }

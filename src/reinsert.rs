@@ -65,7 +65,7 @@
 //! and more on small levels (up to 10, for at most 20000 vertex visits),
 //! where area spread while the mesh is coarse moves whole regions. Below
 //! `coarse_below` the optimizer weighs area more ([`coarse_area_weight`]:
-//! 0.95 for the balanced 0.75): the layout of the whole is decided there,
+//! 0.95 for the balanced 0.85): the layout of the whole is decided there,
 //! and the finer levels and the final phase restore the angles. The
 //! work is O(n) (the levels grow geometrically). Its references
 //! ([`level_refs`]): each face is compared with the triangle of its
@@ -95,6 +95,7 @@ use crate::optimize::{
     self, FaceRef, Threads, Weights,
     energy::{angle_square, reference_cots},
 };
+use crate::options::BALANCED_AREA_WEIGHT;
 use crate::predicates::orient_origin;
 use crate::progress::{Progress, Stage};
 use crate::progressive::{Collapse, ProgressiveMesh, SubMesh};
@@ -175,9 +176,9 @@ impl Default for ReinsertOptions {
             level_ratio: 2.0,
             coarse_ratio: 1.25,
             coarse_below: 8000,
-            area_weight: 0.75,
+            area_weight: BALANCED_AREA_WEIGHT,
             angle_square: true,
-            coarse_area_weight: coarse_area_weight(0.75),
+            coarse_area_weight: coarse_area_weight(BALANCED_AREA_WEIGHT),
             coarse_work: 20_000,
             coarse_iterations: 10,
             level_min_angle_deg: 3.0,
@@ -596,8 +597,8 @@ const MIN_LEVEL_AREA_WEIGHT: f64 = 0.05;
 
 /// The least area weight of the levels below `coarse_below` vertices in
 /// the pipeline's first attempt at step 5, for a map with area weight `w`:
-/// from `w` toward 0.95 in proportion to `w / 0.75` (0.95 for the balanced
-/// 0.75, 0 for angles alone, `w` from 0.95 on).
+/// from `w` toward 0.95 in proportion to `w / 0.75` (0.95 from 0.75 on,
+/// so for the balanced 0.85; 0 for angles alone, `w` from 0.95 on).
 ///
 /// Measured with `energy_study --weight 0.75` on the eight shared meshes
 /// (the earlier releases against this one, with the angle term's square

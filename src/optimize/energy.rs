@@ -21,8 +21,8 @@
 //! - `square * (m - 1)^2` makes a needle cost as eq. (5) counts it: for a
 //!   corner crushed to the angle `t`, `m` grows like `1 / t` but the
 //!   corner's term in eq. (5) like `1 / t^2`. It is 0 for a similarity,
-//!   and its weight [`angle_square`] is 1 at the balanced area weight 0.75
-//!   and 0 for angles alone and from 0.95 on (the authalic 0.97).
+//!   and its weight [`angle_square`] is 1 from the area weight 0.75 to the
+//!   balanced 0.85 and 0 for angles alone and from 0.95 on (the authalic 0.97).
 //! - `(r + 1/r) / 2` is 1 when the face has exactly its share of the
 //!   sphere, and grows without bound when it is crushed or blown up.
 //!   Spherical areas, not chord areas: on coarse levels a face can cover a
@@ -60,8 +60,9 @@ pub struct Weights {
     pub square: f64,
 }
 
-/// The weight of the angle term's square for the area weight `w`: 1 at
-/// the balanced 0.75, falling linearly to 0 at both 0 (the conformal
+/// The weight of the angle term's square for the area weight `w`: 1 from
+/// 0.75 to the balanced 0.85 ([`crate::options::BALANCED_AREA_WEIGHT`]),
+/// falling linearly to 0 at both 0 (the conformal
 /// energy's final phase keeps plain MIPS; step 5's levels, which keep an
 /// area weight of at least 0.05, have 1/15) and 0.95 (the authalic energy, 0.97, has
 /// none: with a weight of 0.16 there, its tubes came out more crushed,
@@ -75,13 +76,16 @@ pub struct Weights {
 /// dino from 1.31 to 1.85). With the coarse levels of the earlier releases
 /// instead, the square alone made the log-area std worse than the D_A
 /// mean got better (one mesh at both of Praun-Hoppe's figures, as
-/// without it); the two together meet both on four.
+/// without it); the two together meet both on four. The plateau up to the
+/// balanced 0.85 came with that weight (see its documentation).
 pub fn angle_square(w: f64) -> f64 {
     let w = w.clamp(0.0, 1.0);
     if w <= 0.75 {
         w / 0.75
+    } else if w <= 0.85 {
+        1.0
     } else {
-        ((0.95 - w) / 0.2).max(0.0)
+        ((0.95 - w) / 0.1).max(0.0)
     }
 }
 
@@ -584,13 +588,15 @@ mod tests {
         // 1 at the balanced weight, none for angles alone or for the
         // authalic weight, continuous in between.
         assert_eq!(angle_square(0.75), 1.0);
+        assert_eq!(angle_square(crate::options::BALANCED_AREA_WEIGHT), 1.0);
         assert_eq!(angle_square(0.0), 0.0);
         assert_eq!(angle_square(0.95), 0.0);
         assert_eq!(angle_square(0.97), 0.0);
         assert_eq!(Weights::from_area_weight(0.97).square, 0.0);
         for i in 0..1000 {
             let (a, b) = (i as f64 / 1000.0, (i + 1) as f64 / 1000.0);
-            assert!((angle_square(a) - angle_square(b)).abs() <= 0.006, "{a}");
+            // Slopes 4/3 below 0.75 and 10 from 0.85 to 0.95.
+            assert!((angle_square(a) - angle_square(b)).abs() <= 0.0101, "{a}");
         }
         // A needle costs more with it, a similarity the same.
         let p = tri();

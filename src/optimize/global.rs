@@ -18,17 +18,26 @@
 //! backtracking on the energy, and the exact check of every face on the
 //! stored, rounded unit vectors (halving again if one fails).
 //!
-//! Two things keep the few nearly degenerate faces from stopping the step
-//! of the whole mesh (their barrier gradients are up to 1e8 times the
-//! rest's, and their cubic's root near 0): the gradient is clipped at
-//! [`CLIP`] times its 90th percentile before the solve
-//! ([`clip_gradient`]; the slope of the line search is the true one), and
-//! the vertices of the faces whose bound is below the step the rest may
-//! take stand still in this step ([`freeze_blocking`]). That step is a
-//! displacement: at most 4 times the largest move of the last accepted
-//! step and at most [`MAX_MOVE`]. Without them, measured on the shared
-//! meshes, every global step after the first of a phase gained 1e-3 to
-//! 1e-7 of the energy against 1e-1 to 1e-2 for a sweep of local moves.
+//! The few nearly degenerate faces must not stop the step of the whole
+//! mesh (their cubic's root is near 0): the vertices of the faces whose
+//! bound is below the step the rest may take stand still in this step
+//! ([`freeze_blocking`]), and that step is a displacement, at most 4
+//! times the largest move of the last accepted step and at most
+//! [`MAX_MOVE`]. Without this, measured on the shared meshes, every
+//! global step after the first of a phase gained 1e-3 to 1e-7 of the
+//! energy against 1e-1 to 1e-2 for a sweep of local moves (each step
+//! could be at most 4 times the one before, and the first was bounded by
+//! freshly crushed faces).
+//!
+//! The gradient is not clipped: with the barrier gradients of those faces
+//! (up to 1e8 times the rest's) cut to 3 times the 90th percentile before
+//! the solve (a build measured and dropped), the authalic log-area std
+//! fell further (dino 0.92, homer 0.27), but needles that the local moves
+//! could not open were left on the generated starfish (one face with a
+//! corner of 0.03 degrees held 92% of eq. 5; D_A mean 25.8 before, 399
+//! with it). Our reading: the smoothed direction moves a neighbourhood
+//! together, and only the unclipped barrier gradient has a local part
+//! strong enough to keep a needle from forming at the levels.
 
 use glam::DVec3;
 
@@ -62,9 +71,6 @@ pub struct Global {
     /// direction of the step and the trial positions of its line search
     /// ([`Buffers::spare`]: 48 bytes per vertex fewer than vectors of their own).
     cg: Buffers<DVec3>,
-    /// Per vertex: the factor by which [`clip_gradient`] shortened its
-    /// gradient (1 where it did not).
-    scale: Vec<f64>,
     /// The largest displacement of a vertex in the last accepted step
     /// (radians, nearly; the next may move a vertex at most 4 times as far).
     moved_last: f64,
@@ -81,7 +87,6 @@ impl Global {
             x: z.clone(),
             g: z,
             cg: Buffers::new(n, DVec3::ZERO),
-            scale: vec![1.0; n],
             moved_last: f64::INFINITY,
         }
     }
@@ -138,10 +143,7 @@ impl Global {
             return (false, Energies::INFINITE);
         }
         let e0 = Energies::of(e0, &self.fe, refs);
-        // The direction from the clipped gradient, the slope from the true one.
-        clip_gradient(&mut self.g, &mut self.scale);
         self.solve(mesh.neighbours());
-        unclip_gradient(&mut self.g, &self.scale);
         let (dir, trial) = self.cg.spare();
         // The direction: -X, tangent at each vertex.
         dir.par_iter_mut()
@@ -190,55 +192,6 @@ impl Global {
 /// The largest displacement a global step may give a vertex (the length
 /// of its tangent move before renormalization, nearly radians).
 const MAX_MOVE: f64 = 0.05;
-
-/// A vertex's gradient counts at most this many times the 90th
-/// percentile of the gradients' lengths in the direction of a step.
-const CLIP: f64 = 3.0;
-
-/// Shortens every gradient of `g` longer than [`CLIP`] times the 90th
-/// percentile of their lengths to that length, and records the factor in
-/// `scale` (1 where it kept the gradient; one value per vertex, also the
-/// scratch of the percentile).
-///
-/// A few faces next to degenerate hold gradients up to 1e8 times the
-/// rest's (the barrier of the energy); unclipped, they make the whole
-/// direction and bound its step near 0, and the mesh stands still.
-fn clip_gradient(g: &mut [DVec3], scale: &mut [f64]) {
-    let lens = &mut *scale;
-    lens.par_iter_mut()
-        .with_min_len(MIN_LEN)
-        .zip(g.par_iter())
-        .for_each(|(l, g)| *l = g.length());
-    if lens.is_empty() {
-        return;
-    }
-    let k = lens.len() * 9 / 10;
-    let cap = CLIP * *lens.select_nth_unstable_by(k, |a, b| a.total_cmp(b)).1;
-    scale
-        .par_iter_mut()
-        .with_min_len(MIN_LEN)
-        .zip(g.par_iter_mut())
-        .for_each(|(s, g)| {
-            let l = g.length();
-            *s = 1.0;
-            if l > cap && cap > 0.0 {
-                *s = l / cap;
-                *g *= cap / l;
-            }
-        });
-}
-
-/// Undoes [`clip_gradient`] (up to rounding).
-fn unclip_gradient(g: &mut [DVec3], scale: &[f64]) {
-    g.par_iter_mut()
-        .with_min_len(MIN_LEN)
-        .zip(scale.par_iter())
-        .for_each(|(g, s)| {
-            if *s != 1.0 {
-                *g *= *s;
-            }
-        });
-}
 
 /// The longest vector of `dir`.
 fn longest(dir: &[DVec3]) -> f64 {
@@ -652,30 +605,6 @@ mod tests {
             assert_eq!(dir[v], DVec3::ZERO, "vertex {v}");
         }
         assert_eq!(dir[5], before[5]);
-    }
-
-    #[test]
-    fn clipping_shortens_only_the_outliers_and_is_undone() {
-        let mut g: Vec<DVec3> = (0..20)
-            .map(|i| DVec3::new(1.0 + i as f64 * 0.01, 0.0, 0.0))
-            .collect();
-        g[7] = DVec3::new(0.0, 1e8, 0.0);
-        let orig = g.clone();
-        let mut scale = vec![0.0; g.len()];
-        clip_gradient(&mut g, &mut scale);
-        // The 90th percentile is 1.19: the outlier is cut to 3 times it,
-        // in its own direction; the rest are as they were.
-        assert!(
-            (g[7].y - 3.0 * 1.19).abs() < 1e-12 && g[7].x == 0.0,
-            "{}",
-            g[7]
-        );
-        for v in (0..20).filter(|&v| v != 7) {
-            assert_eq!(g[v], orig[v]);
-            assert_eq!(scale[v], 1.0);
-        }
-        unclip_gradient(&mut g, &scale);
-        assert!((g[7] - orig[7]).length() < 1e-6, "{}", g[7]);
     }
 
     #[test]

@@ -25,7 +25,7 @@
 //!
 //! # Energies
 //! One energy with a weight between area and angles ([`energy`]): the
-//! options' `energy` is a preset of that weight (`balanced` 0.75,
+//! options' `energy` is a preset of that weight (`balanced` 0.85,
 //! `conformal` 0, `authalic` 0.97) and `area_weight` overrides it. Both terms
 //! are barriers (infinite for a degenerate triangle), so needles cost.
 
@@ -272,7 +272,7 @@ pub struct OptimizeOptions {
 impl Default for OptimizeOptions {
     fn default() -> Self {
         OptimizeOptions {
-            area_weight: 0.75,
+            area_weight: crate::options::BALANCED_AREA_WEIGHT,
             iterations: 4,
             min_angle_deg: 1.0,
             min_share: 1e-3,
@@ -660,12 +660,8 @@ mod tests {
                 energy_of(&gradient, &refs, &tris, w),
                 energy_of(&newton, &refs, &tris, w),
             );
-            // Since the global gradient step clips and freezes (see
-            // global.rs), its phase ends as low as Newton's: 2.2308
-            // against 2.2401 on the starfish, 1.8690 against 1.8567 on
-            // the dumbbell.
             assert!(
-                en < 1.01 * eg && eg < before,
+                en < eg && eg < before,
                 "{}: {before} -> gradient {eg}, newton {en}",
                 s.name
             );
