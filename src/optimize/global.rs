@@ -29,15 +29,15 @@
 //! could be at most 4 times the one before, and the first was bounded by
 //! freshly crushed faces).
 //!
-//! The gradient is not clipped: with the barrier gradients of those faces
-//! (up to 1e8 times the rest's) cut to 3 times the 90th percentile before
-//! the solve (a build measured and dropped), the authalic log-area std
-//! fell further (dino 0.92, homer 0.27), but needles that the local moves
-//! could not open were left on the generated starfish (one face with a
-//! corner of 0.03 degrees held 92% of eq. 5; D_A mean 25.8 before, 399
-//! with it). Our reading: the smoothed direction moves a neighbourhood
-//! together, and only the unclipped barrier gradient has a local part
-//! strong enough to keep a needle from forming at the levels.
+//! The direction (not the gradient) is clipped at [`CLIP`] times the 90th
+//! percentile of its lengths ([`clip_direction`]). With the barrier
+//! gradients (up to 1e8 times the rest's) cut to 3 times their 90th
+//! percentile before the solve instead (a build measured and dropped), the
+//! authalic log-area std fell further (dino 0.92, homer 0.27), but needles
+//! that the local moves could not open were left on the generated starfish
+//! (one face with a corner of 0.03 degrees held 92% of eq. 5; D_A mean
+//! 25.8 before, 399 with it). Our reading: only the unclipped barrier
+//! gradient, solved, keeps a needle from forming at the levels.
 
 use glam::DVec3;
 
@@ -71,6 +71,8 @@ pub struct Global {
     /// direction of the step and the trial positions of its line search
     /// ([`Buffers::spare`]: 48 bytes per vertex fewer than vectors of their own).
     cg: Buffers<DVec3>,
+    /// One length per vertex ([`clip_direction`]).
+    lens: Vec<f64>,
     /// The largest displacement of a vertex in the last accepted step
     /// (radians, nearly; the next may move a vertex at most 4 times as far).
     moved_last: f64,
@@ -87,6 +89,7 @@ impl Global {
             x: z.clone(),
             g: z,
             cg: Buffers::new(n, DVec3::ZERO),
+            lens: vec![0.0; n],
             moved_last: f64::INFINITY,
         }
     }
@@ -151,6 +154,7 @@ impl Global {
             .zip(self.x.par_iter())
             .zip(pos.par_iter())
             .for_each(|((d, x), q)| *d = -(*x - x.dot(*q) * *q));
+        clip_direction(dir, &mut self.lens);
         let reach = (4.0 * self.moved_last).min(MAX_MOVE);
         let t0 = reach / longest(dir);
         freeze_blocking(mesh, pos, dir, t0);
@@ -192,6 +196,44 @@ impl Global {
 /// The largest displacement a global step may give a vertex (the length
 /// of its tangent move before renormalization, nearly radians).
 const MAX_MOVE: f64 = 0.05;
+
+/// A vertex's move in a global step is at most this many times the 90th
+/// percentile of the moves' lengths.
+const CLIP: f64 = 3.0;
+
+/// Shortens every vector of `dir` longer than [`CLIP`] times the 90th
+/// percentile of their lengths to that length (`lens`: one value per
+/// vertex, scratch).
+///
+/// The direction is the smoothed gradient, and next to a nearly
+/// degenerate face the barrier's gradient is up to 1e8 times the rest's:
+/// those few vertices and the rings around them would set the length of
+/// the step for all. Clipped, they still move in the direction the solve
+/// gave them, only not farther than the bound, and the rest can take its
+/// step.
+/// Clipping the gradient before the solve instead (a build measured and
+/// dropped) leaves a needle on the generated starfish, whose D_A mean
+/// rose from 25.8 to 399; this one: 20.1 (table in the commit).
+fn clip_direction(dir: &mut [DVec3], lens: &mut [f64]) {
+    if dir.is_empty() {
+        return;
+    }
+    lens.par_iter_mut()
+        .with_min_len(MIN_LEN)
+        .zip(dir.par_iter())
+        .for_each(|(l, d)| *l = d.length());
+    let k = lens.len() * 9 / 10;
+    let cap = CLIP * *lens.select_nth_unstable_by(k, |a, b| a.total_cmp(b)).1;
+    if !(cap > 0.0 && cap.is_finite()) {
+        return;
+    }
+    dir.par_iter_mut().with_min_len(MIN_LEN).for_each(|d| {
+        let l = d.length();
+        if l > cap {
+            *d *= cap / l;
+        }
+    });
+}
 
 /// The longest vector of `dir`.
 fn longest(dir: &[DVec3]) -> f64 {
@@ -584,6 +626,27 @@ mod tests {
             [0, 3, 5],
         ];
         (pos, tris)
+    }
+
+    #[test]
+    fn clipping_shortens_only_the_outlying_moves() {
+        let mut dir: Vec<DVec3> = (0..20)
+            .map(|i| DVec3::new(1.0 + i as f64 * 0.01, 0.0, 0.0))
+            .collect();
+        dir[7] = DVec3::new(0.0, 1e8, 0.0);
+        let orig = dir.clone();
+        let mut lens = vec![0.0; dir.len()];
+        clip_direction(&mut dir, &mut lens);
+        // The 90th percentile is 1.19 (the 19th of 20 lengths): the
+        // outlier is cut to 3 times it, in its own direction.
+        assert!(
+            (dir[7].y - 3.0 * 1.19).abs() < 1e-12 && dir[7].x == 0.0,
+            "{}",
+            dir[7]
+        );
+        for v in (0..20).filter(|&v| v != 7) {
+            assert_eq!(dir[v], orig[v]);
+        }
     }
 
     #[test]
