@@ -21,9 +21,9 @@
 //! The few nearly degenerate faces must not stop the step of the whole
 //! mesh (their cubic's root is near 0): the vertices of the faces whose
 //! bound is below the step the rest may take stand still in this step
-//! ([`freeze_blocking`]), and that step is a displacement, at most 4
-//! times the largest move of the last accepted step and at most
-//! [`MAX_MOVE`]. Without this, measured on the shared meshes, every
+//! ([`freeze_blocking`]), and that step is a displacement: at most 4
+//! times the largest move of the last step if it was taken as tried, that
+//! move if it took halvings, and at most [`MAX_MOVE`]. Without this, measured on the shared meshes, every
 //! global step after the first of a phase gained 1e-3 to 1e-7 of the
 //! energy against 1e-1 to 1e-2 for a sweep of local moves (each step
 //! could be at most 4 times the one before, and the first was bounded by
@@ -73,9 +73,10 @@ pub struct Global {
     cg: Buffers<DVec3>,
     /// One length per vertex ([`clip_direction`]).
     lens: Vec<f64>,
-    /// The largest displacement of a vertex in the last accepted step
-    /// (radians, nearly; the next may move a vertex at most 4 times as far).
-    moved_last: f64,
+    /// How far the next step may move a vertex (nearly radians; at most
+    /// [`MAX_MOVE`]): 4 times the largest move of the last step when it
+    /// was taken as tried, that move when it took halvings.
+    reach: f64,
 }
 
 impl Global {
@@ -90,7 +91,7 @@ impl Global {
             g: z,
             cg: Buffers::new(n, DVec3::ZERO),
             lens: vec![0.0; n],
-            moved_last: f64::INFINITY,
+            reach: f64::INFINITY,
         }
     }
 
@@ -155,7 +156,7 @@ impl Global {
             .zip(pos.par_iter())
             .for_each(|((d, x), q)| *d = -(*x - x.dot(*q) * *q));
         clip_direction(dir, &mut self.lens);
-        let reach = (4.0 * self.moved_last).min(MAX_MOVE);
+        let reach = self.reach.min(MAX_MOVE);
         let t0 = reach / longest(dir);
         freeze_blocking(mesh, pos, dir, t0);
         let slope = dot(&self.g, dir);
@@ -181,12 +182,15 @@ impl Global {
             &mut self.fe,
         );
         match taken {
-            Some(t) => {
-                self.moved_last = t * dmax;
+            Some(ta) => {
+                // Accepted as tried: the next may go 4 times as far;
+                // after halvings, as far as this one went.
+                let grow = if ta < t { 1.0 } else { 4.0 };
+                self.reach = grow * ta * dmax;
                 (true, e0)
             }
             None => {
-                self.moved_last = t * dmax * 0.5f64.powi(HALVINGS as i32 + 1);
+                self.reach = 4.0 * t * dmax * 0.5f64.powi(HALVINGS as i32 + 1);
                 (false, e0)
             }
         }
