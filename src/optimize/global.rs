@@ -217,7 +217,7 @@ const CLIP: f64 = 3.0;
 /// step.
 /// Clipping the gradient before the solve instead (a build measured and
 /// dropped) leaves a needle on the generated starfish, whose D_A mean
-/// rose from 25.8 to 399; this one: 20.1 (table in the commit).
+/// rose from 25.8 to 399; with this one it is 24.0 (docs/results.md).
 fn clip_direction(dir: &mut [DVec3], lens: &mut [f64]) {
     if dir.is_empty() {
         return;
