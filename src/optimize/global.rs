@@ -44,7 +44,7 @@ use glam::DVec3;
 use super::cg::{self, Buffers};
 use super::energy::{FaceRef, Weights, face_energy, face_gradient};
 use super::guard::{positive, unit};
-use super::{FixedMesh, Topology, corner_of};
+use super::{FixedMesh, Topology, corner_of, faces_around};
 use crate::adjacency::Neighbours;
 use rayon::prelude::*;
 
@@ -285,23 +285,14 @@ fn freeze_blocking(mesh: &FixedMesh, pos: &[DVec3], dir: &mut [DVec3], t: f64) {
         frozen.retain(|&v| dir[v as usize] != DVec3::ZERO);
         frozen.sort_unstable();
         frozen.dedup();
-        if frozen.is_empty() || round == FREEZE_ROUNDS {
-            for &v in &frozen {
-                dir[v as usize] = DVec3::ZERO;
-            }
-            return;
-        }
         for &v in &frozen {
             dir[v as usize] = DVec3::ZERO;
         }
-        let mut around: Vec<u32> = frozen
-            .iter()
-            .flat_map(|&v| mesh.faces_of(v).iter().copied())
-            .collect();
-        around.sort_unstable();
-        around.dedup();
+        if frozen.is_empty() || round == FREEZE_ROUNDS {
+            return;
+        }
         let d: &[DVec3] = dir;
-        frozen = around
+        frozen = faces_around(mesh, &frozen)
             .par_iter()
             .with_min_len(MIN_LEN)
             .filter(|&&f| blocks(&tris[f as usize], d))
@@ -485,13 +476,12 @@ pub(super) fn max_step(
     dir: &[DVec3],
     scratch: &mut [f64],
 ) -> f64 {
-    let coeffs = |t: &[u32; 3]| cubic(t, pos, dir);
     scratch
         .par_iter_mut()
         .with_min_len(MIN_LEN)
         .zip(tris.par_iter())
         .for_each(|(h, t)| {
-            let (c0, c1, c2, c3) = coeffs(t);
+            let (c0, c1, c2, c3) = cubic(t, pos, dir);
             *h = root_bracket(c0, c1, c2, c3);
         });
     let hi_min = scratch
@@ -505,7 +495,7 @@ pub(super) fn max_step(
         .zip(brackets.par_iter())
         .filter(|(_, h)| **h / 3.0 <= hi_min)
         .map(|(t, _)| {
-            let (c0, c1, c2, c3) = coeffs(t);
+            let (c0, c1, c2, c3) = cubic(t, pos, dir);
             safe_root(c0, c1, c2, c3)
         })
         .reduce(|| f64::INFINITY, f64::min)

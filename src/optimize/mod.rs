@@ -458,6 +458,17 @@ fn crushed(sphere: &[DVec3], reference: &[DVec3], tris: &[[u32; 3]], f: usize) -
     (0..3).any(|i| s[i] * CRUSHED < m[i])
 }
 
+/// The faces around the vertices `verts`, each once, in increasing order.
+fn faces_around(mesh: &FixedMesh, verts: &[u32]) -> Vec<u32> {
+    let mut faces: Vec<u32> = verts
+        .iter()
+        .flat_map(|&v| mesh.faces_of(v).iter().copied())
+        .collect();
+    faces.sort_unstable();
+    faces.dedup();
+    faces
+}
+
 /// The last part of the final phase: local sweeps over the corners of
 /// crushed faces and their neighbours only (a few faces whose terms
 /// dominate eq. 5 and that need many local moves to open up), until none
@@ -518,12 +529,7 @@ fn crushed_sweeps(
         let classes = colour_classes(mesh.neighbours(), &verts);
         moves += threads.run(|| sweep_classes(mesh, &classes, sphere, refs, w, &mut moved));
         // Only faces around the visited vertices can have changed.
-        let mut near: Vec<u32> = verts
-            .iter()
-            .flat_map(|&v| mesh.faces_of(v).iter().copied())
-            .collect();
-        near.sort_unstable();
-        near.dedup();
+        let near = faces_around(mesh, &verts);
         for &v in &verts {
             mark[v as usize] = false;
         }
