@@ -108,8 +108,9 @@
 #define SPHERIZE_ENERGY_CONFORMAL 2
 
 /**
- * `spherize_options.energy`: the optimizer preserves area (area weight 0.97; the small
- * angle term left keeps triangles from becoming slivers).
+ * `spherize_options.energy`: the optimizer preserves area (area weight 0.99; the small
+ * angle term left, logarithmic in each triangle's stretch, keeps triangles from
+ * degenerating).
  */
 #define SPHERIZE_ENERGY_AUTHALIC 3
 
@@ -426,7 +427,7 @@ typedef struct spherize_options {
     /**
      * Weight of area against angles in the optimizer's energy, overriding the energy's own:
      * in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
-     * 0: the weight of `energy` (0.85 balanced, 0 conformal, 0.97 authalic); for exactly 0
+     * 0: the weight of `energy` (0.85 balanced, 0 conformal, 0.99 authalic); for exactly 0
      * choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
      * `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
      */

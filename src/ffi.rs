@@ -66,8 +66,9 @@ pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
 /// a map as conformal as bijectivity allows. Its final phase takes projected Newton steps
 /// (as with `SPHERIZE_FLAG_NEWTON`, which it implies).
 pub const SPHERIZE_ENERGY_CONFORMAL: u32 = 2;
-/// `spherize_options.energy`: the optimizer preserves area (area weight 0.97; the small
-/// angle term left keeps triangles from becoming slivers).
+/// `spherize_options.energy`: the optimizer preserves area (area weight 0.99; the small
+/// angle term left, logarithmic in each triangle's stretch, keeps triangles from
+/// degenerating).
 pub const SPHERIZE_ENERGY_AUTHALIC: u32 = 3;
 
 /// `spherize_options.flags`: accept vertices used by no face instead of failing with
@@ -155,7 +156,7 @@ pub struct spherize_options {
     pub energy: u32,
     /// Weight of area against angles in the optimizer's energy, overriding the energy's own:
     /// in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
-    /// 0: the weight of `energy` (0.85 balanced, 0 conformal, 0.97 authalic); for exactly 0
+    /// 0: the weight of `energy` (0.85 balanced, 0 conformal, 0.99 authalic); for exactly 0
     /// choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
     /// `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
     pub area_weight: f64,

@@ -51,8 +51,10 @@ pub enum Energy {
     /// for the gradient steps (on fandisk 4 Newton iterations reach a D_A
     /// mean of 0.0013 where gradient steps stop at 0.0080).
     Conformal,
-    /// Area-preserving (area weight 0.97): the angle term that is left keeps
-    /// triangles healthy (pure area would let slivers cost nothing).
+    /// Area-preserving (area weight 0.99): the angle term that is left, a
+    /// logarithmic barrier ([`crate::optimize::energy::angle_log`]), keeps
+    /// triangles from degenerating (pure area would let slivers cost
+    /// nothing) while letting them stretch where the map must.
     Authalic,
 }
 
@@ -62,7 +64,7 @@ impl Energy {
         match self {
             Energy::Balanced => BALANCED_AREA_WEIGHT,
             Energy::Conformal => 0.0,
-            Energy::Authalic => 0.97,
+            Energy::Authalic => 0.99,
         }
     }
 

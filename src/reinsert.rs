@@ -249,8 +249,10 @@ impl ReinsertOptions {
 
     /// The options of the pipeline's fourth and last attempt at step 5,
     /// after the first three could not place a split, for a map of area
-    /// weight `w`: those of the first attempt for the authalic weight (the
-    /// levels, coarse and fine, weigh area at least [`SPREAD_AREA_WEIGHT`]);
+    /// weight `w`: those of the first attempt for an area weight of at
+    /// least [`SPREAD_AREA_WEIGHT`] (the levels, coarse and fine, weigh
+    /// area at least that, with the logarithmic angle term of
+    /// [`crate::optimize::energy::angle_log`]);
     /// the final phase keeps the map's own weight. Of all the options
     /// tried, these spread a long thin part the most while the mesh is
     /// coarse (`tube_study --large` has certified every tube at area weight
@@ -589,7 +591,9 @@ fn optimize_level(
     st.moves
 }
 
-/// The least area weight of the levels in [`ReinsertOptions::spread`]: the authalic energy's.
+/// The least area weight of the levels in [`ReinsertOptions::spread`] (the
+/// authalic energy's until it became 0.99; the angle term is all
+/// logarithmic from this weight on, [`crate::optimize::energy::angle_log`]).
 pub const SPREAD_AREA_WEIGHT: f64 = 0.97;
 
 /// The least area weight of the optimizer at the levels of step 5.

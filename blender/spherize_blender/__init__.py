@@ -205,7 +205,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
             ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.85)"),
             ("CONFORMAL", "Conformal", "Angle distortion only (area weight 0): as conformal as "
              "bijectivity allows (its final phase always takes Newton steps)"),
-            ("AUTHALIC", "Authalic", "Area preservation (area weight 0.97; a small angle term "
+            ("AUTHALIC", "Authalic", "Area preservation (area weight 0.99; a small angle term "
              "keeps triangles healthy)"),
         ],
         default="BALANCED",

@@ -67,7 +67,7 @@ fn energies_and_area_weights_are_accepted_and_reported() {
         let preset = match energy {
             "balanced" => 0.85,
             "conformal" => 0.0,
-            "authalic" => 0.97,
+            "authalic" => 0.99,
             _ => unreachable!(),
         };
         assert_eq!(used, weight.unwrap_or(preset), "{what}");

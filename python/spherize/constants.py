@@ -36,7 +36,7 @@ class Energy(enum.IntEnum):
     BALANCED = 1
     #: angle distortion only (area weight 0)
     CONFORMAL = 2
-    #: area preservation (area weight 0.97, with a small angle term against slivers)
+    #: area preservation (area weight 0.99, with a small angle term against slivers)
     AUTHALIC = 3
 
 

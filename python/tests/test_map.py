@@ -144,7 +144,7 @@ def test_options_are_accepted(options):
         spherize.Energy.DEFAULT: 0.85,
         spherize.Energy.BALANCED: 0.85,
         spherize.Energy.CONFORMAL: 0.0,
-        spherize.Energy.AUTHALIC: 0.97,
+        spherize.Energy.AUTHALIC: 0.99,
     }[energy]
     expected = float(options["area_weight"]) if "area_weight" in options else preset
     assert report.area_weight == expected, (report.area_weight, expected)

@@ -10,7 +10,8 @@
 //! reference's area is
 //!
 //! ```text
-//! d = angle * (m + square * (m - 1)^2)  +  area * (r + 1/r) / 2,
+//! d = angle * f(m)  +  area * (r + 1/r) / 2,
+//! f(m) = (1 - log) * (m + square * (m - 1)^2)  +  log * (1 + ln m),
 //! m = C / (4 A),      r = A_s / (4 pi share)
 //! ```
 //!
@@ -22,7 +23,18 @@
 //!   corner crushed to the angle `t`, `m` grows like `1 / t` but the
 //!   corner's term in eq. (5) like `1 / t^2`. It is 0 for a similarity,
 //!   and its weight [`angle_square`] is 1 from the area weight 0.75 to the
-//!   balanced 0.85 and 0 for angles alone and from 0.95 on (the authalic 0.97).
+//!   balanced 0.85 and 0 for angles alone and from 0.95 on (the authalic 0.99).
+//! - `1 + ln m` ([`angle_log`]: the whole angle term from the area weight
+//!   0.97 on, none up to 0.95) is what the authalic energy keeps of the
+//!   angles: still a barrier (infinite for a degenerate face, 1 for a
+//!   similarity, as `m` is), but one that grows like the logarithm of a
+//!   face's stretch instead of linearly. Where an area-preserving map must
+//!   stretch faces (the rim where a limb leaves the body is a short loop on
+//!   the surface and a long one on the sphere), a term linear in the
+//!   stretch keeps them wider, so larger, than their share: with an angle
+//!   weight `a`, a loop stretched `k` times leaves its faces about
+//!   `k sqrt(a / (1 - a))` times their share (about `k / 6` at the weight
+//!   0.97); with the logarithm, about their share.
 //! - `(r + 1/r) / 2` is 1 when the face has exactly its share of the
 //!   sphere, and grows without bound when it is crushed or blown up.
 //!   Spherical areas, not chord areas: on coarse levels a face can cover a
@@ -58,13 +70,16 @@ pub struct Weights {
     /// Weight of the square `(m - 1)^2` beside the angle term `m` (see the
     /// module notes).
     pub square: f64,
+    /// Share of the angle term taken as `1 + ln m` instead of `m + square
+    /// (m - 1)^2` ([`angle_log`]; see the module notes).
+    pub log: f64,
 }
 
 /// The weight of the angle term's square for the area weight `w`: 1 from
 /// 0.75 to the balanced 0.85 ([`crate::options::BALANCED_AREA_WEIGHT`]),
 /// falling linearly to 0 at both 0 (the conformal
 /// energy's final phase keeps plain MIPS; step 5's levels, which keep an
-/// area weight of at least 0.05, have 1/15) and 0.95 (the authalic energy, 0.97, has
+/// area weight of at least 0.05, have 1/15) and 0.95 (the authalic energy, 0.99, has
 /// none: with a weight of 0.16 there, its tubes came out more crushed,
 /// the least slice ratio of the 10^2 tube 0.033 instead of 0.17).
 ///
@@ -89,6 +104,25 @@ pub fn angle_square(w: f64) -> f64 {
     }
 }
 
+/// The share of the angle term that is `1 + ln m` (see the module notes)
+/// for the area weight `w`: 0 up to 0.95 (so the balanced energy, its
+/// coarse levels at 0.95 included, and the conformal one are as before),
+/// rising linearly to 1 at 0.97 ([`crate::reinsert::SPREAD_AREA_WEIGHT`])
+/// and 1 above (the authalic 0.99).
+///
+/// Measured with `energy_study --weight 0.97` on the shared meshes, this
+/// against the plain `m` (291798d), the final phase's default 4
+/// iterations: the log-area std went from 0.246 to 0.164 on cheburashka,
+/// 0.287 to 0.137 on homer, 1.017 to 0.874 on dino, 0.110 to 0.077 on
+/// nefertiti; the D_A mean rose (dino 24 to 65: thinner faces where the
+/// map stretches). A build with the logarithm (without the constant 1)
+/// from 0.95 on, so also on the balanced energy's coarse levels, made the
+/// balanced maps' angles worse (cheburashka's D_A mean 0.91 to 1.92),
+/// hence none up to 0.95.
+pub fn angle_log(w: f64) -> f64 {
+    ((w.clamp(0.0, 1.0) - 0.95) / 0.02).clamp(0.0, 1.0)
+}
+
 impl Weights {
     /// From a weight `w` in [0, 1] of area against angles.
     pub fn from_area_weight(w: f64) -> Weights {
@@ -98,7 +132,29 @@ impl Weights {
             area: w,
             product: 0.0,
             square: angle_square(w),
+            log: angle_log(w),
         }
+    }
+
+    /// The angle term `f(m)` and its first and second derivatives (see
+    /// the module notes).
+    #[inline]
+    fn angle_term(&self, m: f64) -> (f64, f64, f64) {
+        let excess = m - 1.0;
+        let plain = (
+            m + self.square * excess * excess,
+            1.0 + 2.0 * self.square * excess,
+            2.0 * self.square,
+        );
+        if self.log == 0.0 {
+            return plain;
+        }
+        let (k, l) = (1.0 - self.log, self.log);
+        (
+            k * plain.0 + l * (1.0 + m.ln()),
+            k * plain.1 + l / m,
+            k * plain.2 - l / (m * m),
+        )
     }
 }
 
@@ -237,10 +293,12 @@ struct Terms {
     target: f64,
     energy: f64,
     /// Weights of the derivatives of `m` and of the area term: `share *
-    /// (angle * (1 + 2 square (m - 1)) + product * area term)` and `share
-    /// * (area + product * m)`.
+    /// (angle * f'(m) + product * area term)` and `share * (area + product
+    /// * m)`; `share * angle * f''(m)`, that of `(grad m)(grad m)^T` in the
+    /// Hessian.
     km: f64,
     ka: f64,
+    kmm: f64,
 }
 
 #[inline]
@@ -251,17 +309,17 @@ fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
     let sph = spherical_area(q.num, q.den);
     let ratio = sph / target;
     let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
-    let excess = m - 1.0;
+    let (f, df, ddf) = w.angle_term(m);
     Some(Terms {
         nh: q.n / len,
         q,
         chord,
         sph,
         target,
-        energy: r.share
-            * (w.angle * (m + w.square * excess * excess) + w.area * a + w.product * m * a),
-        km: r.share * (w.angle * (1.0 + 2.0 * w.square * excess) + w.product * a),
+        energy: r.share * (w.angle * f + w.area * a + w.product * m * a),
+        km: r.share * (w.angle * df + w.product * a),
         ka: r.share * (w.area + w.product * m),
+        kmm: r.share * w.angle * ddf,
     })
 }
 
@@ -393,8 +451,8 @@ pub fn face_newton_at(
     };
     let gs = t.target / (t.sph * t.sph * t.sph);
     let (km, ka) = (t.km, t.ka);
-    // The square's second derivative: 2 square (grad m)(grad m)^T.
-    let ks = 2.0 * r.share * w.angle * w.square;
+    // The angle term's second derivative along m: f''(m) (grad m)(grad m)^T.
+    let ks = t.kmm;
     let dm2 = [dm.dot(t1), dm.dot(t2)];
     let h = [
         km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0] + ks * dm2[0] * dm2[0],
@@ -457,7 +515,7 @@ mod tests {
             cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
             share: 0.3,
         };
-        for w in [0.0, 0.5, 0.97] {
+        for w in [0.0, 0.5, 0.96, 0.99] {
             let w = Weights::from_area_weight(w);
             let (e, g) = face_gradient(&p, &r, w).unwrap();
             assert!((e - face_energy(&p, &r, w)).abs() < 1e-14);
@@ -485,12 +543,13 @@ mod tests {
             cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
             share: 0.3,
         };
-        for square in [0.0, 1.5] {
+        for (square, log) in [(0.0, 0.0), (1.5, 0.0), (0.0, 1.0), (1.5, 0.5)] {
             let w = Weights {
                 angle: 1.0,
                 area: 0.0,
                 product: 0.0,
                 square,
+                log,
             };
             newton_hessian_matches(p, r, w);
         }
@@ -606,6 +665,43 @@ mod tests {
         };
         let w = Weights::from_area_weight(0.75);
         assert!(face_energy(&p, &r, w) > face_energy(&p, &r, Weights { square: 0.0, ..w }));
+    }
+
+    #[test]
+    fn the_logarithm_of_the_angle_term_is_the_authalic_energys() {
+        // None up to 0.95 (the balanced energy and its coarse levels), all
+        // from 0.97 on (the authalic 0.99), continuous in between.
+        assert_eq!(angle_log(0.0), 0.0);
+        assert_eq!(angle_log(crate::options::BALANCED_AREA_WEIGHT), 0.0);
+        assert_eq!(angle_log(0.95), 0.0);
+        assert!((angle_log(0.96) - 0.5).abs() < 1e-12);
+        assert_eq!(angle_log(0.97), 1.0);
+        assert_eq!(Weights::from_area_weight(0.99).log, 1.0);
+        for i in 0..1000 {
+            let (a, b) = (i as f64 / 1000.0, (i + 1) as f64 / 1000.0);
+            assert!((angle_log(a) - angle_log(b)).abs() <= 0.0501, "{a}");
+        }
+        // A similarity costs the same (f(1) = 1); a stretched face less
+        // than with m, and more than a similarity.
+        let p = tri();
+        let share = 0.3;
+        let similar = FaceRef {
+            cot: reference_cots(p[0], p[1], p[2], 0.01),
+            share,
+        };
+        let plain = Weights {
+            log: 0.0,
+            ..Weights::from_area_weight(0.99)
+        };
+        let log = Weights::from_area_weight(0.99);
+        let (a, b) = (face_energy(&p, &similar, log), face_energy(&p, &similar, plain));
+        assert!((a - b).abs() < 1e-12 * b, "{a} {b}");
+        let stretched = FaceRef {
+            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.05, 0.0), 0.01),
+            share,
+        };
+        let (a, b) = (face_energy(&p, &stretched, log), face_energy(&p, &stretched, plain));
+        assert!(a < b && a > share * (log.angle + log.area), "{a} {b}");
     }
 
     #[test]

@@ -26,7 +26,7 @@
 //! # Energies
 //! One energy with a weight between area and angles ([`energy`]): the
 //! options' `energy` is a preset of that weight (`balanced` 0.85,
-//! `conformal` 0, `authalic` 0.97) and `area_weight` overrides it. Both terms
+//! `conformal` 0, `authalic` 0.99) and `area_weight` overrides it. Both terms
 //! are barriers (infinite for a degenerate triangle), so needles cost.
 
 pub mod cg;
@@ -701,7 +701,7 @@ mod tests {
             let out = spherize(&s.positions, &s.triangles, &opts, &mut Progress::none()).unwrap();
             metrics::measure(&s.positions, &out.sphere, &s.triangles)
         };
-        let (conformal, authalic) = (run(0.0), run(0.97));
+        let (conformal, authalic) = (run(0.0), run(0.99));
         assert!(
             authalic.log_area_std < 0.5 * conformal.log_area_std,
             "{} vs {}",

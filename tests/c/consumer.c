@@ -524,11 +524,11 @@ static void test_map_success(void) {
     EXPECT("validate cube, options before threads",
            spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL), SPHERIZE_OK, NULL);
     /* every energy, and area weights in (0, 1], are accepted; the report's weight is the one
-     * asked for, else the energy's own (balanced 0.85, conformal 0, authalic 0.97) */
+     * asked for, else the energy's own (balanced 0.85, conformal 0, authalic 0.99) */
     {
         static const uint32_t energies[] = {SPHERIZE_ENERGY_DEFAULT, SPHERIZE_ENERGY_BALANCED,
                                             SPHERIZE_ENERGY_CONFORMAL, SPHERIZE_ENERGY_AUTHALIC};
-        static const double presets[] = {0.85, 0.85, 0.0, 0.97};
+        static const double presets[] = {0.85, 0.85, 0.0, 0.99};
         static const double weights[] = {0.0, 1e-3, 0.3, 1.0};
         size_t i, j;
         for (i = 0; i < sizeof energies / sizeof energies[0]; i++) {
