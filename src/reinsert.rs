@@ -195,11 +195,12 @@ impl Default for ReinsertOptions {
 impl ReinsertOptions {
     /// The options of the pipeline's first attempt at step 5 for a map of
     /// area weight `w`: the defaults, with the coarse levels' area weight
-    /// of [`coarse_area_weight`].
+    /// of [`coarse_area_weight`] and their work of [`coarse_work`].
     pub fn for_area_weight(w: f64) -> Self {
         ReinsertOptions {
             area_weight: w,
             coarse_area_weight: coarse_area_weight(w),
+            coarse_work: coarse_work(w),
             ..ReinsertOptions::default()
         }
     }
@@ -589,6 +590,27 @@ fn optimize_level(
         sphere[v as usize] = local[i];
     }
     st.moves
+}
+
+/// The vertex visits of each coarse level ([`ReinsertOptions::coarse_work`])
+/// in the first attempt at step 5 for a map of area weight `w`: 20,000, and
+/// up to twice that as the angle term turns logarithmic
+/// ([`crate::optimize::energy::angle_log`]: 20,000 up to the weight 0.95,
+/// 40,000 from 0.97 on, so for the authalic 0.99; the balanced and
+/// conformal maps are unchanged). With the logarithm the coarse levels
+/// have more area left to spread when the default work runs out.
+///
+/// Measured with `energy_study --weight 0.99` on the shared meshes (the
+/// final phase's default 4 iterations), 20,000 against 40,000 visits: the
+/// log-area std of homer 0.154 against 0.109, dino 0.797 against 0.620,
+/// nefertiti 0.074 against 0.064, spot 0.083 against 0.079, cheburashka
+/// 0.135 against 0.140 (cactus, blobby and fandisk the same to 3 digits);
+/// at 30,000 and 60,000 homer had 0.122 and 0.113, cheburashka 0.136 and
+/// 0.138. Up to 20 iterations per level with 40,000 visits made most of
+/// them worse (cactus 0.499, cheburashka 0.160). Nefertiti's reinsertion
+/// took 1.35 s against 1.11 s.
+pub fn coarse_work(w: f64) -> usize {
+    (20_000.0 * (1.0 + crate::optimize::energy::angle_log(w))) as usize
 }
 
 /// The least area weight of the levels in [`ReinsertOptions::spread`] (the
@@ -1458,6 +1480,12 @@ mod tests {
         assert_eq!(coarse_area_weight(0.0), 0.0);
         assert!((coarse_area_weight(0.75) - 0.95).abs() < 1e-12);
         assert_eq!(coarse_area_weight(0.97), 0.97);
+        // The coarse levels' work: the default's up to 0.95, twice it from 0.97 on.
+        assert_eq!(coarse_work(0.0), ReinsertOptions::default().coarse_work);
+        assert_eq!(coarse_work(crate::options::BALANCED_AREA_WEIGHT), 20_000);
+        assert_eq!(coarse_work(0.95), 20_000);
+        assert_eq!(coarse_work(0.96), 30_000);
+        assert_eq!(coarse_work(0.99), 40_000);
         let mut last = 0.0;
         for i in 0..=100 {
             let w = i as f64 / 100.0;
