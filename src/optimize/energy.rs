@@ -292,10 +292,10 @@ struct Terms {
     sph: f64,
     target: f64,
     energy: f64,
-    /// Weights of the derivatives of `m` and of the area term: `share *
-    /// (angle * f'(m) + product * area term)` and `share * (area + product
-    /// * m)`; `share * angle * f''(m)`, that of `(grad m)(grad m)^T` in the
-    /// Hessian.
+    /// Weights of the derivatives of `m` and of the area term,
+    /// `share * (angle * f'(m) + product * area term)` and
+    /// `share * (area + product * m)`, and of `(grad m)(grad m)^T` in the
+    /// Hessian, `share * angle * f''(m)`.
     km: f64,
     ka: f64,
     kmm: f64,
