@@ -36,12 +36,15 @@
 //! the optimizer, forced away from exact conformality, spread the tube
 //! rather than leave it where angles alone would put it.
 //!
-//! Status: these tests state what the issue asks, and the optimizer does not
-//! pass them yet: every tube is mapped, certified, but with a crushed slice
-//! (`cargo test --release --test tubes -- --ignored` prints each one's
-//! shares). They are ignored rather than loosened until it does; the
-//! criterion's own test runs always, and so does the weaker requirement
-//! that every tube map be certified (`certified_*`).
+//! Status: these tests state what the issue asks, and the optimizer passes
+//! three of them: the authalic maps of the small straight, bent and helix
+//! tubes (least slice ratios 0.63, 0.59 and 0.38 since the authalic energy's
+//! logarithmic angle term; 0.35, 0.17 and 0.08 before). Every other tube is
+//! mapped, certified, but with a crushed slice (`cargo test --release --test
+//! tubes -- --ignored` prints each one's shares); those are ignored rather
+//! than loosened until it does. The criterion's own test runs always, and
+//! so does the weaker requirement that every tube map be certified
+//! (`certified_*`).
 //!
 //! Every tube runs with `--ignored`: the small ones (3,202 to 4,002 vertices) and
 //! the large ones (32,002 and 36,002 vertices, 10^3 and 10^4 diameters),
@@ -156,7 +159,7 @@ tube_tests! {
     straight_1e2_balanced: small("straight-tube-1e2"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e2_conformal: small("straight-tube-1e2"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic energy's logarithmic angle term (ba211de).
     straight_1e2_authalic: small("straight-tube-1e2"), Authalic;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_small_balanced: small("straight-tube-1e3"), Balanced;
@@ -168,13 +171,13 @@ tube_tests! {
     bent_small_balanced: small("bent-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_small_conformal: small("bent-tube"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic energy's logarithmic angle term (ba211de).
     bent_small_authalic: small("bent-tube"), Authalic;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     helix_small_balanced: small("helix-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     helix_small_conformal: small("helix-tube"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic energy's logarithmic angle term (ba211de).
     helix_small_authalic: small("helix-tube"), Authalic;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_small_balanced: small("spiral-tube"), Balanced;
