@@ -96,7 +96,7 @@
 
 /**
  * `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
- * step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.85).
+ * step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.77).
  */
 #define SPHERIZE_ENERGY_BALANCED 1
 
@@ -427,7 +427,7 @@ typedef struct spherize_options {
     /**
      * Weight of area against angles in the optimizer's energy, overriding the energy's own:
      * in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
-     * 0: the weight of `energy` (0.85 balanced, 0 conformal, 0.99 authalic); for exactly 0
+     * 0: the weight of `energy` (0.77 balanced, 0 conformal, 0.99 authalic); for exactly 0
      * choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
      * `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
      */

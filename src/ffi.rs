@@ -60,7 +60,7 @@ pub const SPHERIZE_CURVATURE_K: u32 = 2;
 /// `spherize_options.energy`: the default energy (`SPHERIZE_ENERGY_BALANCED`).
 pub const SPHERIZE_ENERGY_DEFAULT: u32 = 0;
 /// `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
-/// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.85).
+/// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.77).
 pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
 /// `spherize_options.energy`: the optimizer minimizes angle distortion only (area weight 0):
 /// a map as conformal as bijectivity allows. Its final phase takes projected Newton steps
@@ -156,7 +156,7 @@ pub struct spherize_options {
     pub energy: u32,
     /// Weight of area against angles in the optimizer's energy, overriding the energy's own:
     /// in (0, 1] (1: area only, still with a small angle term that keeps triangles healthy).
-    /// 0: the weight of `energy` (0.85 balanced, 0 conformal, 0.99 authalic); for exactly 0
+    /// 0: the weight of `energy` (0.77 balanced, 0 conformal, 0.99 authalic); for exactly 0
     /// choose `SPHERIZE_ENERGY_CONFORMAL`. Negative, larger than 1 or NaN: refused with
     /// `SPHERIZE_INVALID_OPTION`. The weight used is in `spherize_report.area_weight`.
     pub area_weight: f64,

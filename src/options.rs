@@ -25,25 +25,30 @@ pub enum Curvature {
 
 /// The area weight of the default energy, [`Energy::Balanced`].
 ///
-/// Chosen with `energy_study --weight 0.75 --weight 0.8 --weight 0.85` on
-/// the eight shared meshes once the global step stopped stalling (it was
-/// 0.75 before; the angle term's square kept at 1 up to 0.85, see
-/// [`crate::optimize::energy::angle_square`]): four of the eight meshes
-/// have both figures at or below Praun-Hoppe's at each of the three
-/// weights, but at 0.85 the log-area std is lower on all eight (spot
-/// 0.254 at 0.75, 0.233 at 0.85; homer 0.602, 0.559), and the D_A mean
-/// stays below theirs except on blobby (0.088 against 0.073, which needs
-/// less than about 0.78) and nefertiti (0.64 against 0.617). The area is
-/// the larger gap to Praun-Hoppe (limbs shrunk); cactus and dino miss
-/// their log-area std at any weight up to 0.9.
-pub const BALANCED_AREA_WEIGHT: f64 = 0.85;
+/// Chosen with `energy_study --weight 0.75 --weight 0.76 --weight 0.77
+/// --weight 0.78 --weight 0.85` on the eight shared meshes (the angle
+/// term's square is 1 from 0.75 to 0.85, see
+/// [`crate::optimize::energy::angle_square`]; the coarse levels weigh area
+/// 0.95 at all of these, [`crate::reinsert::coarse_area_weight`]): at 0.77
+/// six of the eight meshes have both figures at or below Praun-Hoppe's,
+/// five at 0.85 (the default until e27ccde) and at 0.75, 0.76 and 0.78.
+/// The window is narrow: blobby's D_A mean needs at most about 0.77
+/// (0.0709 at 0.76, 0.0726 at 0.77, 0.0747 at 0.78, 0.0882 at 0.85,
+/// against 0.073) and fandisk's log-area std at least 0.77 (0.191 at
+/// 0.76, 0.185 at 0.77, against 0.187). From 0.85 to 0.77 the log-area
+/// std rises on every mesh (blobby 0.133 to 0.198, spot 0.270 to 0.302,
+/// nefertiti 0.242 to 0.251) and the D_A mean falls on every mesh
+/// (nefertiti 0.6158 to 0.6065, spot 0.685 to 0.639); both stay at or
+/// below Praun-Hoppe's on the six. Cactus and dino miss their log-area std
+/// at any weight up to 0.9 (the authalic energy meets it on six of eight).
+pub const BALANCED_AREA_WEIGHT: f64 = 0.77;
 
 /// What the optimizer of the sphere embedding ([`crate::optimize`]) minimizes.
 /// Each is a preset of the weight between area and angle distortion
 /// ([`Energy::area_weight`]); [`Options::area_weight`] overrides it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Energy {
-    /// Area and angles together (area weight [`BALANCED_AREA_WEIGHT`], 0.85). Default.
+    /// Area and angles together (area weight [`BALANCED_AREA_WEIGHT`], 0.77). Default.
     Balanced,
     /// Angles only (area weight 0): a conformal map, as far as bijectivity
     /// allows. Its final phase takes projected Newton steps, as with

@@ -65,7 +65,7 @@
 //! and more on small levels (up to 10, for at most 20000 vertex visits),
 //! where area spread while the mesh is coarse moves whole regions. Below
 //! `coarse_below` the optimizer weighs area more ([`coarse_area_weight`]:
-//! 0.95 for the balanced 0.85): the layout of the whole is decided there,
+//! 0.95 for the balanced 0.77): the layout of the whole is decided there,
 //! and the finer levels and the final phase restore the angles. The
 //! work is O(n) (the levels grow geometrically). Its references
 //! ([`level_refs`]): each face is compared with the triangle of its
@@ -624,7 +624,7 @@ const MIN_LEVEL_AREA_WEIGHT: f64 = 0.05;
 /// The least area weight of the levels below `coarse_below` vertices in
 /// the pipeline's first attempt at step 5, for a map with area weight `w`:
 /// from `w` toward 0.95 in proportion to `w / 0.75` (0.95 from 0.75 on,
-/// so for the balanced 0.85; 0 for angles alone, `w` from 0.95 on).
+/// so for the balanced 0.77; 0 for angles alone, `w` from 0.95 on).
 ///
 /// Measured with `energy_study --weight 0.75` on the eight shared meshes
 /// (the earlier releases against this one, with the angle term's square

@@ -202,7 +202,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
         name="Energy",
         description="What the optimizer of the sphere embedding minimizes",
         items=[
-            ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.85)"),
+            ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.77)"),
             ("CONFORMAL", "Conformal", "Angle distortion only (area weight 0): as conformal as "
              "bijectivity allows (its final phase always takes Newton steps)"),
             ("AUTHALIC", "Authalic", "Area preservation (area weight 0.99; a small angle term "

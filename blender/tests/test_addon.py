@@ -305,7 +305,7 @@ class RecordedMap:
 
 
 # The area weight of each energy when none is asked for (Energy.area_weight in the library).
-PRESETS = {"balanced": 0.85, "conformal": 0.0, "authalic": 0.99}
+PRESETS = {"balanced": 0.77, "conformal": 0.0, "authalic": 0.99}
 
 
 @case

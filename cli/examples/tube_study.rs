@@ -28,7 +28,7 @@ fn main() {
         .filter_map(|w| w[1].parse().ok())
         .collect();
     if weights.is_empty() {
-        weights = vec![0.0, 0.85, 0.99];
+        weights = vec![0.0, 0.77, 0.99];
     }
     let iterations: Option<u32> = args
         .windows(2)

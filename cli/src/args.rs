@@ -56,7 +56,7 @@ pub struct MapArgs {
     pub err: f64,
 
     /// Step 5 and after: what the optimizer of the sphere embedding minimizes: angle and area
-    /// distortion together (area weight 0.85), angles only (0, with --newton implied), or area
+    /// distortion together (area weight 0.77), angles only (0, with --newton implied), or area
     /// (0.99)
     #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
     pub energy: EnergyArg,

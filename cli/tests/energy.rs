@@ -65,7 +65,7 @@ fn energies_and_area_weights_are_accepted_and_reported() {
         let used = rep["area_weight"].as_f64().unwrap();
         // the weight the optimizer used: the one asked for, else the energy's preset
         let preset = match energy {
-            "balanced" => 0.85,
+            "balanced" => 0.77,
             "conformal" => 0.0,
             "authalic" => 0.99,
             _ => unreachable!(),

@@ -421,7 +421,7 @@ def map(
       ``relax_sweeps`` (iterations of the optimizer's final phase on the full mesh;
       0: none; default 4); ``alexa_iterations``.
     - ``energy``: what the optimizer of the sphere embedding minimizes:
-      ``"balanced"`` (default; area and angles, area weight 0.85), ``"conformal"``
+      ``"balanced"`` (default; area and angles, area weight 0.77), ``"conformal"``
       (angles only, 0) or ``"authalic"`` (area, 0.99), or an `Energy`.
       ``area_weight``: overrides the energy's weight of area against angles, in
       (0, 1]; None for the energy's own (for angles only use ``"conformal"``). The

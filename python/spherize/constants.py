@@ -32,7 +32,7 @@ class Energy(enum.IntEnum):
     sphere embedding minimizes."""
 
     DEFAULT = 0
-    #: angle and area distortion together (area weight 0.85)
+    #: angle and area distortion together (area weight 0.77)
     BALANCED = 1
     #: angle distortion only (area weight 0)
     CONFORMAL = 2

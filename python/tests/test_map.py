@@ -141,8 +141,8 @@ def test_options_are_accepted(options):
         spherize.Energy(options.get("energy", spherize.Energy.DEFAULT))
     )
     preset = {
-        spherize.Energy.DEFAULT: 0.85,
-        spherize.Energy.BALANCED: 0.85,
+        spherize.Energy.DEFAULT: 0.77,
+        spherize.Energy.BALANCED: 0.77,
         spherize.Energy.CONFORMAL: 0.0,
         spherize.Energy.AUTHALIC: 0.99,
     }[energy]

@@ -23,7 +23,8 @@
 //!   corner crushed to the angle `t`, `m` grows like `1 / t` but the
 //!   corner's term in eq. (5) like `1 / t^2`. It is 0 for a similarity,
 //!   and its weight [`angle_square`] is 1 from the area weight 0.75 to the
-//!   balanced 0.85 and 0 for angles alone and from 0.95 on (the authalic 0.99).
+//!   area weight 0.85 (so at the balanced 0.77) and 0 for angles alone and
+//!   from 0.95 on (the authalic 0.99).
 //! - `1 + ln m` ([`angle_log`]: the whole angle term from the area weight
 //!   0.97 on, none up to 0.95) is what the authalic energy keeps of the
 //!   angles: still a barrier (infinite for a degenerate face, 1 for a
@@ -76,7 +77,7 @@ pub struct Weights {
 }
 
 /// The weight of the angle term's square for the area weight `w`: 1 from
-/// 0.75 to the balanced 0.85 ([`crate::options::BALANCED_AREA_WEIGHT`]),
+/// 0.75 to 0.85 (the balanced 0.77, [`crate::options::BALANCED_AREA_WEIGHT`], inside),
 /// falling linearly to 0 at both 0 (the conformal
 /// energy's final phase keeps plain MIPS; step 5's levels, which keep an
 /// area weight of at least 0.05, have 1/15) and 0.95 (the authalic energy, 0.99, has
@@ -91,8 +92,8 @@ pub struct Weights {
 /// dino from 1.31 to 1.85). With the coarse levels of the earlier releases
 /// instead, the square alone made the log-area std worse than the D_A
 /// mean got better (one mesh at both of Praun-Hoppe's figures, as
-/// without it); the two together meet both on four. The plateau up to the
-/// balanced 0.85 came with that weight (see its documentation).
+/// without it); the two together meet both on four. The plateau up to
+/// 0.85 came with the balanced weight 0.85 of 7e3b947 to e27ccde.
 pub fn angle_square(w: f64) -> f64 {
     let w = w.clamp(0.0, 1.0);
     if w <= 0.75 {

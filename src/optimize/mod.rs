@@ -25,7 +25,7 @@
 //!
 //! # Energies
 //! One energy with a weight between area and angles ([`energy`]): the
-//! options' `energy` is a preset of that weight (`balanced` 0.85,
+//! options' `energy` is a preset of that weight (`balanced` 0.77,
 //! `conformal` 0, `authalic` 0.99) and `area_weight` overrides it. Both terms
 //! are barriers (infinite for a degenerate triangle), so needles cost.
 

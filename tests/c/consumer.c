@@ -476,7 +476,7 @@ static void test_map_success(void) {
     CHECK(r.stretch_efficiency > 0 && r.stretch_efficiency <= 1);
     CHECK(isfinite(r.area_ratio_std) && r.area_ratio_std >= 0);
     CHECK(isfinite(r.log_area_std) && r.log_area_std >= 0);
-    CHECK(r.area_weight == 0.85); /* the balanced energy's weight */
+    CHECK(r.area_weight == 0.77); /* the balanced energy's weight */
     CHECK(r.optimize_levels <= r.input_vertices);
     CHECK(r.optimize_iterations <= 4); /* relax_sweeps, default 4, bounds the final phase */
 
@@ -524,11 +524,11 @@ static void test_map_success(void) {
     EXPECT("validate cube, options before threads",
            spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL), SPHERIZE_OK, NULL);
     /* every energy, and area weights in (0, 1], are accepted; the report's weight is the one
-     * asked for, else the energy's own (balanced 0.85, conformal 0, authalic 0.99) */
+     * asked for, else the energy's own (balanced 0.77, conformal 0, authalic 0.99) */
     {
         static const uint32_t energies[] = {SPHERIZE_ENERGY_DEFAULT, SPHERIZE_ENERGY_BALANCED,
                                             SPHERIZE_ENERGY_CONFORMAL, SPHERIZE_ENERGY_AUTHALIC};
-        static const double presets[] = {0.85, 0.85, 0.0, 0.99};
+        static const double presets[] = {0.77, 0.77, 0.0, 0.99};
         static const double weights[] = {0.0, 1e-3, 0.3, 1.0};
         size_t i, j;
         for (i = 0; i < sizeof energies / sizeof energies[0]; i++) {
