@@ -643,6 +643,15 @@ mod tests {
         }
     }
 
+    /// `f` of the area weight changes by at most `most` over each step of
+    /// 1/1000 from 0 to 1 (continuous, with a bounded slope).
+    fn assert_steps_at_most(f: fn(f64) -> f64, most: f64) {
+        for i in 0..1000 {
+            let (a, b) = (i as f64 / 1000.0, (i + 1) as f64 / 1000.0);
+            assert!((f(a) - f(b)).abs() <= most, "{a}");
+        }
+    }
+
     #[test]
     fn the_square_of_the_angle_term_is_the_balanced_energys() {
         // 1 at the balanced weight, none for angles alone or for the
@@ -653,11 +662,8 @@ mod tests {
         assert_eq!(angle_square(0.95), 0.0);
         assert_eq!(angle_square(0.97), 0.0);
         assert_eq!(Weights::from_area_weight(0.97).square, 0.0);
-        for i in 0..1000 {
-            let (a, b) = (i as f64 / 1000.0, (i + 1) as f64 / 1000.0);
-            // Slopes 4/3 below 0.75 and 10 from 0.85 to 0.95.
-            assert!((angle_square(a) - angle_square(b)).abs() <= 0.0101, "{a}");
-        }
+        // Slopes 4/3 below 0.75 and 10 from 0.85 to 0.95.
+        assert_steps_at_most(angle_square, 0.0101);
         // A needle costs more with it, a similarity the same.
         let p = tri();
         let r = FaceRef {
@@ -678,10 +684,8 @@ mod tests {
         assert!((angle_log(0.96) - 0.5).abs() < 1e-12);
         assert_eq!(angle_log(0.97), 1.0);
         assert_eq!(Weights::from_area_weight(0.99).log, 1.0);
-        for i in 0..1000 {
-            let (a, b) = (i as f64 / 1000.0, (i + 1) as f64 / 1000.0);
-            assert!((angle_log(a) - angle_log(b)).abs() <= 0.0501, "{a}");
-        }
+        // Slope 50 from 0.95 to 0.97.
+        assert_steps_at_most(angle_log, 0.0501);
         // A similarity costs the same (f(1) = 1); a stretched face less
         // than with m, and more than a similarity.
         let p = tri();
@@ -695,13 +699,19 @@ mod tests {
             ..Weights::from_area_weight(0.99)
         };
         let log = Weights::from_area_weight(0.99);
-        let (a, b) = (face_energy(&p, &similar, log), face_energy(&p, &similar, plain));
+        let (a, b) = (
+            face_energy(&p, &similar, log),
+            face_energy(&p, &similar, plain),
+        );
         assert!((a - b).abs() < 1e-12 * b, "{a} {b}");
         let stretched = FaceRef {
             cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.05, 0.0), 0.01),
             share,
         };
-        let (a, b) = (face_energy(&p, &stretched, log), face_energy(&p, &stretched, plain));
+        let (a, b) = (
+            face_energy(&p, &stretched, log),
+            face_energy(&p, &stretched, plain),
+        );
         assert!(a < b && a > share * (log.angle + log.area), "{a} {b}");
     }
 

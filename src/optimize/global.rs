@@ -23,7 +23,8 @@
 //! bound is below the step the rest may take stand still in this step
 //! ([`freeze_blocking`]), and that step is a displacement: at most 4
 //! times the largest move of the last step if it was taken as tried, that
-//! move if it took halvings, and at most [`MAX_MOVE`]. Without this, measured on the shared meshes, every
+//! move if it took halvings, and at most [`MAX_MOVE`]. Without this,
+//! measured on the shared meshes, every
 //! global step after the first of a phase gained 1e-3 to 1e-7 of the
 //! energy against 1e-1 to 1e-2 for a sweep of local moves (each step
 //! could be at most 4 times the one before, and the first was bounded by
