@@ -41,6 +41,22 @@ pub enum Curvature {
 /// (nefertiti 0.6158 to 0.6065, spot 0.685 to 0.639); both stay at or
 /// below Praun-Hoppe's on the six. Cactus and dino miss their log-area std
 /// at any weight up to 0.9 (the authalic energy meets it on six of eight).
+///
+/// Those are the figures of each mesh as read; turned by 1 to 4 millionths
+/// of a radian (`energy_study --rotate 4`: the PCA normalization turns it
+/// back, so the same map up to rounding) four of the meshes move by more
+/// than the margins above, because a near-tie in step 2's collapse order
+/// or in a line search goes the other way and the hierarchy or the path
+/// of the optimizer differs (nefertiti's turned maps had 30 or 32 levels).
+/// Least, median and largest of the five maps at 0.77: nefertiti's D_A
+/// mean 0.603 / 0.638 / 0.855 (Praun-Hoppe 0.617), spot's log-area std
+/// 0.249 / 0.282 / 0.374 (0.354), homer's 0.539 / 0.552 / 0.586 (0.574),
+/// cheburashka's D_A 0.818 / 0.908 / 1.027; blobby, fandisk (and the
+/// margins that fix the window) do not move. By the medians five meshes
+/// meet both figures at 0.77 (nefertiti's D_A misses), four at 0.74,
+/// 0.76, 0.78 and 0.8: 0.77 stays, and the sixth mesh of the table is met
+/// by the chance of the unturned input. A change that moves a figure by
+/// less than that spread is not measured by one map.
 pub const BALANCED_AREA_WEIGHT: f64 = 0.77;
 
 /// What the optimizer of the sphere embedding ([`crate::optimize`]) minimizes.

@@ -2,7 +2,16 @@
 //! of ../shared/meshes/valid) with each area weight and prints the
 //! distortion figures and the time of the stages that the optimizer runs in.
 //!
-//!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N] [--newton]
+//!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N] [--newton] [--rotate K]
+//!
+//! `--rotate K` also maps each mesh turned by `k` millionths of a radian
+//! (`k` = 1 to `K`, about a fixed oblique axis) and prints, per mesh and
+//! weight, the least, median and largest figures of the `K + 1` maps. The
+//! PCA normalization turns the mesh back, so those maps differ from the
+//! first only by the rounding of its input: the spread is how far a
+//! figure can move on a change that is nothing but rounding (a reordered
+//! sum in the optimizer moves it as much), and a target met with a smaller
+//! margin than that is met by chance.
 //!
 //! With `WORST=1` in the environment it also prints, per map, the eight
 //! largest terms of eq. (5) (which faces dominate the D_A mean).
@@ -18,6 +27,7 @@ fn main() {
     let mut weights = Vec::new();
     let mut iterations = None;
     let mut newton = false;
+    let mut rotations = 0u32;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -34,6 +44,12 @@ fn main() {
                 )
             }
             "--newton" => newton = true,
+            "--rotate" => {
+                rotations = args
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .expect("--rotate K")
+            }
             _ => meshes.push(PathBuf::from(a)),
         }
     }
@@ -57,83 +73,141 @@ fn main() {
         "| mesh | weight | V | total s | reinsert | final | log-area std | D_A mean | D_S | levels | moves |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut spreads = Vec::new();
     for path in &meshes {
-        let m = read_mesh(path, &ReadOptions::default()).expect("readable mesh");
+        let read = read_mesh(path, &ReadOptions::default()).expect("readable mesh");
         for &w in &weights {
-            let mut opts = Options {
-                area_weight: Some(w),
-                ..Options::default()
-            };
-            if let Some(n) = iterations {
-                opts.relax_sweeps = n;
-            }
-            opts.newton = newton;
-            let t = Instant::now();
-            let name = path.file_name().unwrap().to_string_lossy();
-            match spherize(&m.positions, &m.triangles, &opts, &mut Progress::none()) {
-                Ok(out) => {
-                    let wall = t.elapsed().as_secs_f64();
-                    let d = metrics::measure(&m.positions, &out.sphere, &m.triangles);
-                    let r = &out.report;
-                    if std::env::var_os("WORST").is_some() {
-                        let mut terms: Vec<(f64, usize, f64, f64, f64)> = Vec::new();
-                        let total_m: f64 = m
-                            .triangles
-                            .iter()
-                            .map(|t| {
+            let mut figures: Vec<(f64, f64)> = Vec::new();
+            for k in 0..=rotations {
+                let m = rotated(&read, k);
+                let mut opts = Options {
+                    area_weight: Some(w),
+                    ..Options::default()
+                };
+                if let Some(n) = iterations {
+                    opts.relax_sweeps = n;
+                }
+                opts.newton = newton;
+                let t = Instant::now();
+                let mut name = path.file_name().unwrap().to_string_lossy().into_owned();
+                if k > 0 {
+                    name = format!("{name} (turned {k}e-6)");
+                }
+                match spherize(&m.positions, &m.triangles, &opts, &mut Progress::none()) {
+                    Ok(out) => {
+                        let wall = t.elapsed().as_secs_f64();
+                        let d = metrics::measure(&m.positions, &out.sphere, &m.triangles);
+                        let r = &out.report;
+                        if std::env::var_os("WORST").is_some() {
+                            let mut terms: Vec<(f64, usize, f64, f64, f64)> = Vec::new();
+                            let total_m: f64 = m
+                                .triangles
+                                .iter()
+                                .map(|t| {
+                                    let [a, b, c] = t.map(|v| m.positions[v as usize]);
+                                    0.5 * (b - a).cross(c - a).length()
+                                })
+                                .sum();
+                            for (f, t) in m.triangles.iter().enumerate() {
                                 let [a, b, c] = t.map(|v| m.positions[v as usize]);
-                                0.5 * (b - a).cross(c - a).length()
-                            })
-                            .sum();
-                        for (f, t) in m.triangles.iter().enumerate() {
-                            let [a, b, c] = t.map(|v| m.positions[v as usize]);
-                            let [p, q, s] = t.map(|v| out.sphere[v as usize]);
-                            let am = [
-                                (b - a).angle_between(c - a),
-                                (c - b).angle_between(a - b),
-                                (a - c).angle_between(b - c),
-                            ];
-                            let as_ = [
-                                (q - p).angle_between(s - p),
-                                (s - q).angle_between(p - q),
-                                (p - s).angle_between(q - s),
-                            ];
-                            let sh = 0.5 * (q - p).cross(s - p).length()
-                                / (4.0 * std::f64::consts::PI)
-                                / (0.5 * (b - a).cross(c - a).length() / total_m);
-                            for i in 0..3 {
-                                let x = ((am[i] - as_[i]) / as_[i]).powi(2);
-                                terms.push((x, f, am[i].to_degrees(), as_[i].to_degrees(), sh));
+                                let [p, q, s] = t.map(|v| out.sphere[v as usize]);
+                                let am = [
+                                    (b - a).angle_between(c - a),
+                                    (c - b).angle_between(a - b),
+                                    (a - c).angle_between(b - c),
+                                ];
+                                let as_ = [
+                                    (q - p).angle_between(s - p),
+                                    (s - q).angle_between(p - q),
+                                    (p - s).angle_between(q - s),
+                                ];
+                                let sh = 0.5 * (q - p).cross(s - p).length()
+                                    / (4.0 * std::f64::consts::PI)
+                                    / (0.5 * (b - a).cross(c - a).length() / total_m);
+                                for i in 0..3 {
+                                    let x = ((am[i] - as_[i]) / as_[i]).powi(2);
+                                    terms.push((x, f, am[i].to_degrees(), as_[i].to_degrees(), sh));
+                                }
+                            }
+                            terms.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
+                            let tot: f64 = terms.iter().map(|t| t.0).sum();
+                            for t in terms.iter().take(8) {
+                                eprintln!(
+                                    "  term {:.3e} ({:.1}% of sum) face {} input {:.2} deg sphere {:.4} deg area ratio {:.3e}",
+                                    t.0,
+                                    100.0 * t.0 / tot,
+                                    t.1,
+                                    t.2,
+                                    t.3,
+                                    t.4
+                                );
                             }
                         }
-                        terms.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
-                        let tot: f64 = terms.iter().map(|t| t.0).sum();
-                        for t in terms.iter().take(8) {
-                            eprintln!(
-                                "  term {:.3e} ({:.1}% of sum) face {} input {:.2} deg sphere {:.4} deg area ratio {:.3e}",
-                                t.0,
-                                100.0 * t.0 / tot,
-                                t.1,
-                                t.2,
-                                t.3,
-                                t.4
-                            );
-                        }
+                        println!(
+                            "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | {} | {} |",
+                            m.positions.len(),
+                            r.time_reinsert,
+                            r.time_relax,
+                            d.log_area_std,
+                            d.angle_mean,
+                            d.area,
+                            r.optimize_levels,
+                            r.relax_moves
+                        );
+                        figures.push((d.log_area_std, d.angle_mean));
                     }
-                    println!(
-                        "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | {} | {} |",
-                        m.positions.len(),
-                        r.time_reinsert,
-                        r.time_relax,
-                        d.log_area_std,
-                        d.angle_mean,
-                        d.area,
-                        r.optimize_levels,
-                        r.relax_moves
-                    );
+                    Err(e) => println!("| {name} | {w} | {} | failed: {e} |", m.positions.len()),
                 }
-                Err(e) => println!("| {name} | {w} | {} | failed: {e} |", m.positions.len()),
+            }
+            if rotations > 0 {
+                let name = path.file_name().unwrap().to_string_lossy().into_owned();
+                spreads.push((name, w, figures, rotations + 1));
             }
         }
     }
+    if !spreads.is_empty() {
+        println!();
+        println!(
+            "| mesh | weight | maps | log-area std least | median | largest | D_A mean least | median | largest |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|");
+        for (name, w, figures, runs) in spreads {
+            let area = least_median_largest(figures.iter().map(|f| f.0).collect());
+            let angle = least_median_largest(figures.iter().map(|f| f.1).collect());
+            println!(
+                "| {name} | {w} | {} of {runs} | {:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {:.4} |",
+                figures.len(),
+                area.0,
+                area.1,
+                area.2,
+                angle.0,
+                angle.1,
+                angle.2
+            );
+        }
+    }
+}
+
+/// The mesh turned by `k` millionths of a radian about a fixed oblique
+/// axis through the origin (`k` = 0: the mesh as read).
+fn rotated(m: &spherize_cli::io::MeshFile, k: u32) -> spherize_cli::io::MeshFile {
+    let mut out = m.clone();
+    if k > 0 {
+        let axis = glam::DVec3::new(1.0, 2.0, 3.0).normalize();
+        let q = glam::DQuat::from_axis_angle(axis, k as f64 * 1e-6);
+        for p in &mut out.positions {
+            *p = q * *p;
+        }
+    }
+    out
+}
+
+/// The least, median (the lower of the middle two for an even count) and
+/// largest of `v` (NaN for none).
+fn least_median_largest(mut v: Vec<f64>) -> (f64, f64, f64) {
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    v.sort_by(f64::total_cmp);
+    (v[0], v[(v.len() - 1) / 2], v[v.len() - 1])
 }
