@@ -21,6 +21,7 @@ use std::time::Instant;
 
 use spherize::{Options, Progress, metrics, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
+use spherize_cli::turn::{least_median_largest, turned};
 
 fn main() {
     let mut meshes = Vec::new();
@@ -188,26 +189,9 @@ fn main() {
     }
 }
 
-/// The mesh turned by `k` millionths of a radian about a fixed oblique
-/// axis through the origin (`k` = 0: the mesh as read).
+/// The mesh turned by `k` millionths of a radian ([`turned`]).
 fn rotated(m: &spherize_cli::io::MeshFile, k: u32) -> spherize_cli::io::MeshFile {
     let mut out = m.clone();
-    if k > 0 {
-        let axis = glam::DVec3::new(1.0, 2.0, 3.0).normalize();
-        let q = glam::DQuat::from_axis_angle(axis, k as f64 * 1e-6);
-        for p in &mut out.positions {
-            *p = q * *p;
-        }
-    }
+    out.positions = turned(&m.positions, k);
     out
-}
-
-/// The least, median (the lower of the middle two for an even count) and
-/// largest of `v` (NaN for none).
-fn least_median_largest(mut v: Vec<f64>) -> (f64, f64, f64) {
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN, f64::NAN);
-    }
-    v.sort_by(f64::total_cmp);
-    (v[0], v[(v.len() - 1) / 2], v[v.len() - 1])
 }

@@ -7,4 +7,5 @@ pub mod args;
 pub mod io;
 pub mod json;
 pub mod render;
+pub mod turn;
 pub mod uv;

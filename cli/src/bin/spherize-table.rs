@@ -3,7 +3,11 @@
 //! curvature method with each energy (balanced, conformal, authalic) on the
 //! real meshes, beside quoted reference figures (Praun and Hoppe's
 //! SphereParam as we measured it, Choi et al.'s spherical conformal map), and
-//! the pass/fail lines of the targets; and writes `docs/results.md`.
+//! the pass/fail lines of the targets; then the default energy again on
+//! each real mesh turned by 1 to [`TURNS`] millionths of a radian (the same
+//! map up to rounding, [`spherize_cli::turn`]), whose spread and medians
+//! say which targets are met with a margin larger than that of chance; and
+//! writes `docs/results.md`.
 //!
 //! ```text
 //! cargo run --release -p spherize-cli --bin spherize-table [-- --meshes DIR] [--out FILE] [--no-shapes] [--note TEXT]
@@ -24,6 +28,7 @@ use std::time::Instant;
 
 use spherize::metrics::{Distortion, measure};
 use spherize::{Energy, Error, Mesh, Method, Options, Progress, Status, ValidateOptions, shapes};
+use spherize_cli::turn::{least_median_largest, turned};
 
 const METHODS: [(Method, &str); 3] = [
     (Method::Curvature, "curvature"),
@@ -32,6 +37,9 @@ const METHODS: [(Method, &str); 3] = [
 ];
 
 const ENERGIES: [Energy; 3] = [Energy::Balanced, Energy::Conformal, Energy::Authalic];
+/// The default energy also runs on each real mesh turned by 1 to this many
+/// millionths of a radian ([`spherize_cli::turn::turned`]).
+const TURNS: u32 = 4;
 /// The final phase with Newton steps (`Options::newton`), and its iterations.
 const NEWTON_SWEEPS: u32 = 12;
 
@@ -94,6 +102,9 @@ struct Row {
     /// Real meshes only: each of ENERGIES with Newton steps in the final
     /// phase and NEWTON_SWEEPS iterations.
     newton: Vec<Run>,
+    /// Real meshes only: the default options on the mesh turned by 1 to
+    /// TURNS millionths of a radian.
+    turned: Vec<Run>,
 }
 
 impl Row {
@@ -233,6 +244,28 @@ fn main() {
                 newton.push(run);
             }
         }
+        let mut turns = Vec::new();
+        if real {
+            for k in 1..=TURNS {
+                let run = match Mesh::new(
+                    turned(mesh.positions(), k),
+                    mesh.triangles().to_vec(),
+                    &ValidateOptions::default(),
+                ) {
+                    Ok(m) => timed(&m, &opts),
+                    Err(e) => Run {
+                        result: Err(e),
+                        seconds: 0.0,
+                    },
+                };
+                eprintln!(
+                    "{name} turned {k}e-6: {} ({:.2} s)",
+                    status_cell(&run.result),
+                    run.seconds
+                );
+                turns.push(run);
+            }
+        }
         rows.push(Row {
             name,
             vertices: mesh.vertex_count(),
@@ -240,6 +273,7 @@ fn main() {
             runs,
             energies,
             newton,
+            turned: turns,
         });
     }
 
@@ -248,6 +282,9 @@ fn main() {
         println!("{line}");
     }
     for line in target_lines(&rows, &Row::newton, NEWTON_LABEL) {
+        println!("{line}");
+    }
+    for line in turned_target_lines(&rows) {
         println!("{line}");
     }
     if let Some(dir) = out.parent() {
@@ -617,6 +654,7 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
             let _ = writeln!(s, "{line}");
         }
         let _ = writeln!(s, "```");
+        turned_section(&mut s, &real);
     }
 
     let _ = writeln!(s, "\n## Inputs and failures\n");
@@ -643,6 +681,136 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
         }
     }
     s
+}
+
+/// The figures of a real mesh's default map and of its turned maps, in
+/// that order: `(log-area std, D_A mean)` of each certified one, and how
+/// many maps there were.
+fn turned_figures(r: &Row) -> (Vec<(f64, f64)>, usize) {
+    let runs: Vec<&Run> = std::iter::once(&r.runs[0]).chain(&r.turned).collect();
+    let figures = runs
+        .iter()
+        .filter(|run| certified(run))
+        .map(|run| {
+            let d = run.result.as_ref().unwrap();
+            (d.log_area_std, d.angle_mean)
+        })
+        .collect();
+    (figures, runs.len())
+}
+
+/// The section of the turned maps: per real mesh, the least, median and
+/// largest figures of the default map and its TURNS turned maps.
+fn turned_section(s: &mut String, real: &[&Row]) {
+    let _ = writeln!(
+        s,
+        "\n## The same input, turned\n\nThe default options on each real mesh turned by 1 to \
+         {TURNS} millionths of a radian about a fixed axis (`spherize_cli::turn`): the PCA \
+         normalization turns it back, so these maps differ from the first only by the rounding \
+         of the input, through near-ties in step 2's collapse order and in the optimizer's line \
+         searches that go the other way. Least, median and largest of the {} maps (the first \
+         table's and these), a figure's spread on a change that is nothing but rounding; a \
+         target met with a smaller margin is met by chance.\n",
+        TURNS + 1
+    );
+    let _ = writeln!(
+        s,
+        "| mesh | certified | log-area std least | median | largest | Praun-Hoppe † | \
+         D_A least | median | largest | Praun-Hoppe † |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in real {
+        let (figures, maps) = turned_figures(r);
+        let area = least_median_largest(figures.iter().map(|f| f.0).collect());
+        let angle = least_median_largest(figures.iter().map(|f| f.1).collect());
+        let rf = reference_of(&r.name);
+        let _ = writeln!(
+            s,
+            "| {} | {} of {maps} | {:.3} | {:.3} | {:.3} | {} | {:.4} | {:.4} | {:.4} | {} |",
+            r.name,
+            figures.len(),
+            area.0,
+            area.1,
+            area.2,
+            rf.map_or("–".into(), |x| format!(
+                "{:.3}",
+                x.praun_hoppe_log_area_std
+            )),
+            angle.0,
+            angle.1,
+            angle.2,
+            rf.map_or("–".into(), |x| format!("{}", x.praun_hoppe_angle_mean)),
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nThe balanced target by the medians (every one of the maps must be certified):\n\n```"
+    );
+    for line in turned_target_lines_of(real) {
+        let _ = writeln!(s, "{line}");
+    }
+    let _ = writeln!(s, "```");
+}
+
+/// The balanced target judged by the medians of the turned maps.
+fn turned_target_lines(rows: &[Row]) -> Vec<String> {
+    let real: Vec<&Row> = rows.iter().filter(|r| !r.energies.is_empty()).collect();
+    turned_target_lines_of(&real)
+}
+
+fn turned_target_lines_of(real: &[&Row]) -> Vec<String> {
+    let (mut lines, mut passed, mut failed) = (Vec::new(), 0, 0);
+    let target = format!(
+        "balanced median of {} turned maps <= Praun-Hoppe",
+        TURNS + 1
+    );
+    for rf in &REFERENCES {
+        let Some(r) = real
+            .iter()
+            .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
+        else {
+            failed += 1;
+            lines.push(format!(
+                "FAIL {target}, {}: mesh not among the inputs",
+                rf.mesh
+            ));
+            continue;
+        };
+        let (figures, maps) = turned_figures(r);
+        if figures.len() < maps {
+            failed += 1;
+            lines.push(format!(
+                "FAIL {target}, {}: {} of {maps} maps certified",
+                r.name,
+                figures.len()
+            ));
+            continue;
+        }
+        let area = least_median_largest(figures.iter().map(|f| f.0).collect()).1;
+        let angle = least_median_largest(figures.iter().map(|f| f.1).collect()).1;
+        let (a, b) = (
+            area <= rf.praun_hoppe_log_area_std,
+            angle <= rf.praun_hoppe_angle_mean,
+        );
+        if a && b {
+            passed += 1;
+        } else {
+            failed += 1;
+        }
+        lines.push(format!(
+            "{} {target}, {}: log-area std {area:.3} {} {}, D_A mean {angle:.4} {} {}",
+            if a && b { "PASS" } else { "FAIL" },
+            r.name,
+            if a { "<=" } else { ">" },
+            rf.praun_hoppe_log_area_std,
+            if b { "<=" } else { ">" },
+            rf.praun_hoppe_angle_mean
+        ));
+    }
+    lines.push(format!(
+        "targets (turned): {passed} passed, {failed} failed"
+    ));
+    lines
 }
 
 /// The label of the targets of the Newton runs.
