@@ -113,7 +113,12 @@ impl Mesh {
             );
         }
         check_duplicate_faces(&triangles)?;
-        let (twin, edge_count) = build_twins(&triangles)?;
+        let (twin, edge_count) = match pair_twins(n, &triangles) {
+            Some(paired) => paired,
+            // Some edge is not shared by exactly two faces in opposite
+            // directions: the sorted half-edges name it.
+            None => build_twins(&triangles)?,
+        };
 
         // One outgoing half-edge per vertex; unreferenced vertices.
         let mut vertex_he = vec![NONE; n];
@@ -511,6 +516,65 @@ fn same_cycle(a: [u32; 3], b: [u32; 3]) -> bool {
     (0..3).any(|r| a == [b[r], b[(r + 1) % 3], b[(r + 2) % 3]])
 }
 
+/// Pairs every half-edge with its opposite when the mesh is closed,
+/// manifold at its edges and consistently oriented (every half-edge `a ->
+/// b` has exactly one `b -> a` and is the only `a -> b`), with the edge
+/// count; `None` otherwise, and [`build_twins`] then names the offending
+/// edge. The same pairs as [`build_twins`] (a half-edge's twin is unique),
+/// found by scanning the half-edges out of each vertex instead of sorting
+/// all of them: linear, parallel for every half-edge when validation is
+/// ([`parallel`]), and with 8 bytes per half-edge besides the result
+/// instead of the sort's 16 and its groups' 8. Measured with `bench_validate --subdivide 2`
+/// (799,506 vertices; see the commit).
+fn pair_twins(n: usize, triangles: &[[u32; 3]]) -> Option<(Vec<u32>, usize)> {
+    let halves = 3 * triangles.len();
+    let origin = |h: usize| triangles[h / 3][h % 3];
+    let head = |h: usize| triangles[h / 3][(h % 3 + 1) % 3];
+    // The half-edges out of each vertex, in compressed rows.
+    let mut start = vec![0u32; n + 1];
+    for t in triangles {
+        for &v in t {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    // Each row holds its half-edges and, beside them, their heads (the
+    // scans below read one row each, contiguously).
+    let mut fill = start.clone();
+    let mut out = vec![0u32; halves];
+    let mut to = vec![0u32; halves];
+    for h in 0..halves {
+        let a = origin(h) as usize;
+        out[fill[a] as usize] = h as u32;
+        to[fill[a] as usize] = head(h);
+        fill[a] += 1;
+    }
+    drop(fill);
+    let row = |v: u32| start[v as usize] as usize..start[v as usize + 1] as usize;
+    let twin = map_indices(halves, |h| {
+        let (a, b) = (origin(h), head(h));
+        let mut twin = NONE;
+        for k in row(b) {
+            if to[k] == a {
+                if twin != NONE {
+                    return NONE;
+                }
+                twin = out[k];
+            }
+        }
+        let alone = row(a).filter(|&k| to[k] == b).count() == 1;
+        if alone { twin } else { NONE }
+    });
+    let paired = if parallel() {
+        !twin.par_iter().any(|&t| t == NONE)
+    } else {
+        !twin.contains(&NONE)
+    };
+    paired.then_some((twin, halves / 2))
+}
+
 /// Pairs every half-edge with its opposite. Reports, in this order, edges
 /// shared by more than two faces, boundary edges, and inconsistently
 /// oriented pairs, each with counts and the first offending edge.
@@ -599,4 +663,70 @@ fn build_twins(triangles: &[[u32; 3]]) -> Result<(Vec<u32>, usize)> {
         twin[h2 as usize] = h1;
     }
     Ok((twin, groups.len()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    /// `f` on the calling thread and on a pool of two threads (where
+    /// validation runs in parallel).
+    fn both_ways<R: Send + PartialEq + std::fmt::Debug>(f: impl Fn() -> R + Sync) -> R {
+        let serial = f();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let parallel = pool.install(&f);
+        assert_eq!(serial, parallel);
+        serial
+    }
+
+    #[test]
+    fn pairing_by_rows_gives_the_twins_of_the_sort() {
+        let mut meshes: Vec<(Vec<DVec3>, Vec<[u32; 3]>)> = vec![
+            shapes::icosphere(3),
+            (shapes::cube().positions, shapes::cube().triangles),
+        ];
+        for s in shapes::hard_shapes() {
+            meshes.push((s.positions, s.triangles));
+        }
+        for (positions, tris) in meshes {
+            let n = positions.len();
+            let rows = both_ways(|| pair_twins(n, &tris));
+            let sorted = build_twins(&tris).expect("a closed manifold shape");
+            assert_eq!(rows, Some(sorted));
+        }
+    }
+
+    #[test]
+    fn pairing_by_rows_leaves_every_defect_to_the_sort() {
+        let (positions, tris) = shapes::icosphere(2);
+        let n = positions.len();
+        let mut open = tris.clone();
+        open.pop();
+        let mut flipped = tris.clone();
+        flipped[7] = [flipped[7][0], flipped[7][2], flipped[7][1]];
+        let mut folded = tris.clone();
+        folded.push([tris[3][0], tris[3][2], tris[3][1]]);
+        let mut doubled = tris.clone();
+        doubled.push(tris[3]);
+        // two more faces on the edge of face 3's first two corners, in
+        // both directions: four faces at one edge
+        let [a, b, _] = tris[3];
+        let mut fan = tris.clone();
+        fan.push([a, b, (n - 1) as u32]);
+        fan.push([b, a, (n - 2) as u32]);
+        for (what, t, status) in [
+            ("open", open, Status::OpenBoundary),
+            ("flipped", flipped, Status::InconsistentOrientation),
+            ("folded", folded, Status::NonManifoldEdge),
+            ("doubled", doubled, Status::NonManifoldEdge),
+            ("fan", fan, Status::NonManifoldEdge),
+        ] {
+            assert_eq!(both_ways(|| pair_twins(n, &t)), None, "{what}");
+            assert_eq!(build_twins(&t).unwrap_err().status, status, "{what}");
+        }
+    }
 }
