@@ -112,12 +112,17 @@ impl Mesh {
                 ),
             );
         }
-        check_duplicate_faces(&triangles)?;
+        // When every half-edge pairs (`pair_twins`), no two faces have the
+        // same corners in the same order (they would share their three
+        // half-edges), so the check of repeated faces is left for when
+        // some edge does not: then it runs first, and the sorted
+        // half-edges name the edge, as they always did.
         let (twin, edge_count) = match pair_twins(n, &triangles) {
             Some(paired) => paired,
-            // Some edge is not shared by exactly two faces in opposite
-            // directions: the sorted half-edges name it.
-            None => build_twins(&triangles)?,
+            None => {
+                check_duplicate_faces(&triangles)?;
+                build_twins(&triangles)?
+            }
         };
 
         // One outgoing half-edge per vertex; unreferenced vertices.
