@@ -188,8 +188,11 @@ pub struct MemoryEstimate {
 
 /// cbindgen:ignore
 impl MemoryEstimate {
-    /// Validation ([`crate::mesh::Mesh::new`]): the edge keys and their sort,
-    /// the twins, the fans and the components (measured: about 150 bytes per face).
+    /// Validation ([`crate::mesh::Mesh::new`]): the half-edges out of each
+    /// vertex, the twins, the fans and the components (`bench_pipeline
+    /// --stage-memory` at 799,506 vertices: 100 MB, about 65 bytes per
+    /// face), or, on a mesh with a defective edge, the edge keys and their
+    /// sort as well (about 150 bytes per face when it was the only path).
     pub const VALIDATE: MemoryEstimate = MemoryEstimate {
         per_face: 320,
         per_vertex: 96,
