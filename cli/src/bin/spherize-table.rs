@@ -3,8 +3,9 @@
 //! curvature method with each energy (balanced, conformal, authalic) on the
 //! real meshes, beside quoted reference figures (Praun and Hoppe's
 //! SphereParam as we measured it, Choi et al.'s spherical conformal map), and
-//! the pass/fail lines of the targets; then the default energy again on
-//! each real mesh turned by 1 to [`TURNS`] millionths of a radian (the same
+//! the pass/fail lines of the targets; then the balanced (default) and
+//! authalic energies again on each real mesh turned by 1 to [`TURNS`]
+//! millionths of a radian (the same
 //! map up to rounding, [`spherize_cli::turn`]), whose spread and medians
 //! say which targets are met with a margin larger than that of chance; and
 //! writes `docs/results.md`.
@@ -37,9 +38,13 @@ const METHODS: [(Method, &str); 3] = [
 ];
 
 const ENERGIES: [Energy; 3] = [Energy::Balanced, Energy::Conformal, Energy::Authalic];
-/// The default energy also runs on each real mesh turned by 1 to this many
-/// millionths of a radian ([`spherize_cli::turn::turned`]).
+/// The default energy and the authalic one ([`TURNED`]) also run on each
+/// real mesh turned by 1 to this many millionths of a radian
+/// ([`spherize_cli::turn::turned`]).
 const TURNS: u32 = 4;
+/// The energies of the turned maps: the two whose targets were met with
+/// small margins (the conformal one's are met by a factor of 1.5 or more).
+const TURNED: [Energy; 2] = [Energy::Balanced, Energy::Authalic];
 /// The final phase with Newton steps (`Options::newton`), and its iterations.
 const NEWTON_SWEEPS: u32 = 12;
 
@@ -102,9 +107,9 @@ struct Row {
     /// Real meshes only: each of ENERGIES with Newton steps in the final
     /// phase and NEWTON_SWEEPS iterations.
     newton: Vec<Run>,
-    /// Real meshes only: the default options on the mesh turned by 1 to
-    /// TURNS millionths of a radian.
-    turned: Vec<Run>,
+    /// Real meshes only: per energy of TURNED, its maps of the mesh turned
+    /// by 1 to TURNS millionths of a radian.
+    turned: Vec<Vec<Run>>,
 }
 
 impl Row {
@@ -245,26 +250,29 @@ fn main() {
             }
         }
         let mut turns = Vec::new();
-        if real {
+        for energy in TURNED.into_iter().filter(|_| real) {
+            let mut runs = Vec::new();
             for k in 1..=TURNS {
                 let run = match Mesh::new(
                     turned(mesh.positions(), k),
                     mesh.triangles().to_vec(),
                     &ValidateOptions::default(),
                 ) {
-                    Ok(m) => timed(&m, &opts),
+                    Ok(m) => timed(&m, &Options { energy, ..opts }),
                     Err(e) => Run {
                         result: Err(e),
                         seconds: 0.0,
                     },
                 };
                 eprintln!(
-                    "{name} turned {k}e-6: {} ({:.2} s)",
+                    "{name} {} turned {k}e-6: {} ({:.2} s)",
+                    energy.name(),
                     status_cell(&run.result),
                     run.seconds
                 );
-                turns.push(run);
+                runs.push(run);
             }
+            turns.push(runs);
         }
         rows.push(Row {
             name,
@@ -683,11 +691,16 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
     s
 }
 
-/// The figures of a real mesh's default map and of its turned maps, in
-/// that order: `(log-area std, D_A mean)` of each certified one, and how
-/// many maps there were.
-fn turned_figures(r: &Row) -> (Vec<(f64, f64)>, usize) {
-    let runs: Vec<&Run> = std::iter::once(&r.runs[0]).chain(&r.turned).collect();
+/// The figures of a real mesh's map with energy `e` (one of TURNED) and
+/// of its turned maps, in that order: `(log-area std, D_A mean)` of each
+/// certified one, and how many maps there were.
+fn turned_figures(r: &Row, e: Energy) -> (Vec<(f64, f64)>, usize) {
+    let i = TURNED
+        .iter()
+        .position(|&x| x == e)
+        .expect("an energy of TURNED");
+    let first = r.energy(e).expect("every energy runs on a real mesh");
+    let runs: Vec<&Run> = std::iter::once(first).chain(&r.turned[i]).collect();
     let figures = runs
         .iter()
         .filter(|run| certified(run))
@@ -704,7 +717,8 @@ fn turned_figures(r: &Row) -> (Vec<(f64, f64)>, usize) {
 fn turned_section(s: &mut String, real: &[&Row]) {
     let _ = writeln!(
         s,
-        "\n## The same input, turned\n\nThe default options on each real mesh turned by 1 to \
+        "\n## The same input, turned\n\nThe balanced (default) and authalic energies, every \
+         other option default, on each real mesh turned by 1 to \
          {TURNS} millionths of a radian about a fixed axis (`spherize_cli::turn`): the PCA \
          normalization turns it back, so these maps differ from the first only by the rounding \
          of the input, through near-ties in step 2's collapse order and in the optimizer's line \
@@ -716,17 +730,24 @@ fn turned_section(s: &mut String, real: &[&Row]) {
     let _ = writeln!(
         s,
         "| mesh | certified | log-area std least | median | largest | Praun-Hoppe † | \
-         D_A least | median | largest | Praun-Hoppe † |"
+         D_A least | median | largest | Praun-Hoppe † | authalic certified | log-area std \
+         least | median | largest |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
     for r in real {
-        let (figures, maps) = turned_figures(r);
+        let (figures, maps) = turned_figures(r, Energy::Balanced);
+        let (authalic, authalic_maps) = turned_figures(r, Energy::Authalic);
+        let spread = least_median_largest(authalic.iter().map(|f| f.0).collect());
         let area = least_median_largest(figures.iter().map(|f| f.0).collect());
         let angle = least_median_largest(figures.iter().map(|f| f.1).collect());
         let rf = reference_of(&r.name);
         let _ = writeln!(
             s,
-            "| {} | {} of {maps} | {:.3} | {:.3} | {:.3} | {} | {:.4} | {:.4} | {:.4} | {} |",
+            "| {} | {} of {maps} | {:.3} | {:.3} | {:.3} | {} | {:.4} | {:.4} | {:.4} | {} \
+             | {} of {authalic_maps} | {:.3} | {:.3} | {:.3} |",
             r.name,
             figures.len(),
             area.0,
@@ -740,11 +761,16 @@ fn turned_section(s: &mut String, real: &[&Row]) {
             angle.1,
             angle.2,
             rf.map_or("–".into(), |x| format!("{}", x.praun_hoppe_angle_mean)),
+            authalic.len(),
+            spread.0,
+            spread.1,
+            spread.2,
         );
     }
     let _ = writeln!(
         s,
-        "\nThe balanced target by the medians (every one of the maps must be certified):\n\n```"
+        "\nThe balanced and authalic targets by the medians (every one of the maps must be \
+         certified):\n\n```"
     );
     for line in turned_target_lines_of(real) {
         let _ = writeln!(s, "{line}");
@@ -752,7 +778,7 @@ fn turned_section(s: &mut String, real: &[&Row]) {
     let _ = writeln!(s, "```");
 }
 
-/// The balanced target judged by the medians of the turned maps.
+/// The balanced and authalic targets judged by the medians of the turned maps.
 fn turned_target_lines(rows: &[Row]) -> Vec<String> {
     let real: Vec<&Row> = rows.iter().filter(|r| !r.energies.is_empty()).collect();
     turned_target_lines_of(&real)
@@ -776,7 +802,7 @@ fn turned_target_lines_of(real: &[&Row]) -> Vec<String> {
             ));
             continue;
         };
-        let (figures, maps) = turned_figures(r);
+        let (figures, maps) = turned_figures(r, Energy::Balanced);
         if figures.len() < maps {
             failed += 1;
             lines.push(format!(
@@ -805,6 +831,35 @@ fn turned_target_lines_of(real: &[&Row]) -> Vec<String> {
             rf.praun_hoppe_log_area_std,
             if b { "<=" } else { ">" },
             rf.praun_hoppe_angle_mean
+        ));
+    }
+    let target = format!(
+        "authalic median of {} turned maps log-area std <= {AUTHALIC_LOG_AREA_STD}",
+        TURNS + 1
+    );
+    for r in real {
+        let (figures, maps) = turned_figures(r, Energy::Authalic);
+        let ok = figures.len() == maps && {
+            let m = least_median_largest(figures.iter().map(|f| f.0).collect()).1;
+            m <= AUTHALIC_LOG_AREA_STD
+        };
+        let what = if figures.len() < maps {
+            format!("{} of {maps} maps certified", figures.len())
+        } else {
+            format!(
+                "{:.3}",
+                least_median_largest(figures.iter().map(|f| f.0).collect()).1
+            )
+        };
+        if ok {
+            passed += 1;
+        } else {
+            failed += 1;
+        }
+        lines.push(format!(
+            "{} {target}, {}: {what}",
+            if ok { "PASS" } else { "FAIL" },
+            r.name
         ));
     }
     lines.push(format!(
