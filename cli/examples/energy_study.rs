@@ -2,8 +2,11 @@
 //! of ../shared/meshes/valid) with each area weight and prints the
 //! distortion figures and the time of the stages that the optimizer runs in.
 //!
-//!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N] [--newton] [--rotate K]
+//!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N] [--newton] [--rotate K] [--subdivide N]
 //!
+//! `--subdivide N` refines every mesh N times by 1-to-4 midpoint
+//! subdivision before mapping (the same shape with 4^N times the faces:
+//! large meshes of every shape, for options that depend on the size).
 //! `--rotate K` also maps each mesh turned by `k` millionths of a radian
 //! (`k` = 1 to `K`, about a fixed oblique axis) and prints, per mesh and
 //! weight, the least, median and largest figures of the `K + 1` maps. The
@@ -29,6 +32,7 @@ fn main() {
     let mut iterations = None;
     let mut newton = false;
     let mut rotations = 0u32;
+    let mut subdivisions = 0u32;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -45,6 +49,12 @@ fn main() {
                 )
             }
             "--newton" => newton = true,
+            "--subdivide" => {
+                subdivisions = args
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .expect("--subdivide N")
+            }
             "--rotate" => {
                 rotations = args
                     .next()
@@ -76,7 +86,10 @@ fn main() {
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let mut spreads = Vec::new();
     for path in &meshes {
-        let read = read_mesh(path, &ReadOptions::default()).expect("readable mesh");
+        let mut read = read_mesh(path, &ReadOptions::default()).expect("readable mesh");
+        for _ in 0..subdivisions {
+            read.triangles = spherize::shapes::subdivide(&mut read.positions, &read.triangles);
+        }
         for &w in &weights {
             let mut figures: Vec<(f64, f64)> = Vec::new();
             for k in 0..=rotations {
