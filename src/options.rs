@@ -56,10 +56,7 @@ pub enum Curvature {
 /// meet both figures at 0.77 (nefertiti's D_A misses), four at 0.74,
 /// 0.76, 0.78 and 0.8: 0.77 stays, and the sixth mesh of the table is met
 /// by the chance of the unturned input. A change that moves a figure by
-/// less than that spread is not measured by one map. (Those are the
-/// figures of 5e795d9; since 876a935, nefertiti's coarse levels get less
-/// work, [`crate::reinsert::coarse_work_for`], and its median D_A mean is
-/// 0.577: six of the eight by the medians, `docs/results.md`.)
+/// less than that spread is not measured by one map.
 pub const BALANCED_AREA_WEIGHT: f64 = 0.77;
 
 /// What the optimizer of the sphere embedding ([`crate::optimize`]) minimizes.

@@ -306,8 +306,7 @@ fn curvature_method(
     let mut attempts: Vec<(ReinsertOptions, String)> = Vec::new();
     for (reinsert, what) in [
         (
-            ReinsertOptions::for_area_weight(w)
-                .for_vertices(mesh.vertex_count() - mesh.unreferenced().len()),
+            ReinsertOptions::for_area_weight(w),
             format!(
                 "with the square of the angle term and area weight {} at the coarse levels",
                 coarse_area_weight(w)

@@ -62,8 +62,7 @@
 //! vertices), after a Möbius centring (see [`mobius_center`]), the
 //! optimizer ([`crate::optimize::optimize_embedding`]) runs on the whole
 //! level: `level_sweeps` iterations of a global step and a local sweep,
-//! and more on small levels (up to 10, for at most 20000 vertex visits;
-//! fewer on large meshes for the balanced energy, [`coarse_work_for`]),
+//! and more on small levels (up to 10, for at most 20000 vertex visits),
 //! where area spread while the mesh is coarse moves whole regions. Below
 //! `coarse_below` the optimizer weighs area more ([`coarse_area_weight`]:
 //! 0.95 for the balanced 0.77): the layout of the whole is decided there,
@@ -203,22 +202,6 @@ impl ReinsertOptions {
             coarse_area_weight: coarse_area_weight(w),
             coarse_work: coarse_work(w),
             ..ReinsertOptions::default()
-        }
-    }
-
-    /// These options for a mesh of `n` vertices: when the coarse levels
-    /// weigh area more than the map does ([`coarse_area_weight`]: the
-    /// balanced energy), their work ([`coarse_work_for`]) is smaller on
-    /// meshes above [`LARGE_MESH`] vertices.
-    pub fn for_vertices(self, n: usize) -> Self {
-        ReinsertOptions {
-            coarse_work: coarse_work_for(
-                self.coarse_work,
-                self.area_weight,
-                self.coarse_area_weight,
-                n,
-            ),
-            ..self
         }
     }
 
@@ -626,48 +609,18 @@ fn optimize_level(
 /// 0.138. Up to 20 iterations per level with 40,000 visits made most of
 /// them worse (cactus 0.499, cheburashka 0.160). Nefertiti's reinsertion
 /// took 1.35 s against 1.11 s.
+///
+/// The same work on meshes of every size. Less of it above 10,000
+/// vertices for the balanced energy (20,000 x 10,000/n, at least 6000:
+/// 876a935, reverted) gave nefertiti (49,971 vertices) better angles
+/// (`energy_study --weight 0.77 --rotate 4`: median D_A mean 0.577
+/// against 0.638) but, with `--subdivide 1`, worse maps of the other
+/// shapes once they are large: the median log-area std of homer (24,002
+/// vertices) 0.666 against 0.589, cheburashka (26,674) 0.491 against
+/// 0.432, dino (15,662) 2.156 against 1.923 with its D_A mean 54.9
+/// against 10.4. Limbs need the coarse levels' area at any size.
 pub fn coarse_work(w: f64) -> usize {
     (20_000.0 * (1.0 + crate::optimize::energy::angle_log(w))) as usize
-}
-
-/// Above this many vertices, the coarse levels of a map whose coarse
-/// levels weigh area more than the map does get less work
-/// ([`coarse_work_for`]).
-pub const LARGE_MESH: usize = 10_000;
-
-/// The coarse levels' vertex visits `work` for a mesh of `n` vertices,
-/// for a map of area weight `w` whose coarse levels weigh area `coarse`:
-/// `work` when `coarse <= w` (the conformal and authalic energies, whose
-/// coarse levels minimize the map's own energy, so that more work there
-/// is only better) or when `n` is at most [`LARGE_MESH`]; otherwise
-/// `work` times `LARGE_MESH / n`, and at least 0.3 of it (from 33,334
-/// vertices on). The balanced energy's coarse levels lay the whole out
-/// with area weighing 0.95 and the finer levels and the final phase, at
-/// 0.77, restore the angles; on a large mesh there are many of those
-/// (nefertiti's levels from 8000 to 49,971 vertices), the layout of the
-/// coarse levels costs the angles more than it gains in area, and the
-/// coarse levels cost the same at any size (about 0.4 s on this
-/// project's 2-core machine).
-///
-/// Measured with `energy_study --weight 0.77 --rotate 4` on nefertiti
-/// (49,971 vertices; least / median / largest of five maps), against the
-/// 20,000 visits of every mesh before: 20,000 visits, log-area std
-/// 0.235 / 0.243 / 0.251 and D_A mean 0.603 / 0.638 / 0.855 (Praun-Hoppe
-/// 0.313 and 0.617); 12,000: 0.240 / 0.243 / 0.274 and 0.603 / 0.617 /
-/// 0.796; 9000: 0.245 / 0.250 / 0.292 and 0.587 / 0.615 / 0.736; 6000
-/// (this rule's): 0.257 / 0.269 / 0.306 and 0.566 / 0.577 / 0.703. The
-/// other shared meshes (620 to 6669 vertices) are below the threshold; on
-/// them, 12,000 visits for every mesh made the area worse (median
-/// log-area std of homer 0.635 against 0.552, cheburashka 0.476 against
-/// 0.447, dino 1.775 against 1.522). The authalic energy keeps its work:
-/// 12,000 visits instead of 40,000 raised nefertiti's median log-area std
-/// from 0.061 to 0.108.
-pub fn coarse_work_for(work: usize, w: f64, coarse: f64, n: usize) -> usize {
-    if coarse <= w || n <= LARGE_MESH {
-        return work;
-    }
-    let scale = (LARGE_MESH as f64 / n as f64).max(0.3);
-    (work as f64 * scale) as usize
 }
 
 /// The least area weight of the levels in [`ReinsertOptions::spread`] (the
@@ -1543,15 +1496,6 @@ mod tests {
         assert_eq!(coarse_work(0.95), 20_000);
         assert_eq!(coarse_work(0.96), 30_000);
         assert_eq!(coarse_work(0.99), 40_000);
-        // Less of it on large meshes, for the balanced energy only.
-        let balanced = crate::options::BALANCED_AREA_WEIGHT;
-        let first = |w: f64, n: usize| ReinsertOptions::for_area_weight(w).for_vertices(n);
-        assert_eq!(first(balanced, LARGE_MESH).coarse_work, 20_000);
-        assert_eq!(first(balanced, 2 * LARGE_MESH).coarse_work, 10_000);
-        assert_eq!(first(balanced, 49_971).coarse_work, 6_000);
-        assert_eq!(first(balanced, 799_506).coarse_work, 6_000);
-        assert_eq!(first(0.0, 799_506).coarse_work, coarse_work(0.0));
-        assert_eq!(first(0.99, 799_506).coarse_work, 40_000);
         let mut last = 0.0;
         for i in 0..=100 {
             let w = i as f64 / 100.0;
