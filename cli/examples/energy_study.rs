@@ -113,49 +113,7 @@ fn main() {
                         let d = metrics::measure(&m.positions, &out.sphere, &m.triangles);
                         let r = &out.report;
                         if std::env::var_os("WORST").is_some() {
-                            let mut terms: Vec<(f64, usize, f64, f64, f64)> = Vec::new();
-                            let total_m: f64 = m
-                                .triangles
-                                .iter()
-                                .map(|t| {
-                                    let [a, b, c] = t.map(|v| m.positions[v as usize]);
-                                    0.5 * (b - a).cross(c - a).length()
-                                })
-                                .sum();
-                            for (f, t) in m.triangles.iter().enumerate() {
-                                let [a, b, c] = t.map(|v| m.positions[v as usize]);
-                                let [p, q, s] = t.map(|v| out.sphere[v as usize]);
-                                let am = [
-                                    (b - a).angle_between(c - a),
-                                    (c - b).angle_between(a - b),
-                                    (a - c).angle_between(b - c),
-                                ];
-                                let as_ = [
-                                    (q - p).angle_between(s - p),
-                                    (s - q).angle_between(p - q),
-                                    (p - s).angle_between(q - s),
-                                ];
-                                let sh = 0.5 * (q - p).cross(s - p).length()
-                                    / (4.0 * std::f64::consts::PI)
-                                    / (0.5 * (b - a).cross(c - a).length() / total_m);
-                                for i in 0..3 {
-                                    let x = ((am[i] - as_[i]) / as_[i]).powi(2);
-                                    terms.push((x, f, am[i].to_degrees(), as_[i].to_degrees(), sh));
-                                }
-                            }
-                            terms.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
-                            let tot: f64 = terms.iter().map(|t| t.0).sum();
-                            for t in terms.iter().take(8) {
-                                eprintln!(
-                                    "  term {:.3e} ({:.1}% of sum) face {} input {:.2} deg sphere {:.4} deg area ratio {:.3e}",
-                                    t.0,
-                                    100.0 * t.0 / tot,
-                                    t.1,
-                                    t.2,
-                                    t.3,
-                                    t.4
-                                );
-                            }
+                            print_worst_terms(&m, &out.sphere);
                         }
                         println!(
                             "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | {} | {} |",
@@ -207,4 +165,52 @@ fn rotated(m: &spherize_cli::io::MeshFile, k: u32) -> spherize_cli::io::MeshFile
     let mut out = m.clone();
     out.positions = turned(&m.positions, k);
     out
+}
+
+/// Prints (to stderr) the eight largest terms of eq. (5) of the map
+/// `sphere` of `m`: which faces dominate the D_A mean.
+fn print_worst_terms(m: &spherize_cli::io::MeshFile, sphere: &[glam::DVec3]) {
+    let mut terms: Vec<(f64, usize, f64, f64, f64)> = Vec::new();
+    let total_m: f64 = m
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| m.positions[v as usize]);
+            0.5 * (b - a).cross(c - a).length()
+        })
+        .sum();
+    for (f, t) in m.triangles.iter().enumerate() {
+        let [a, b, c] = t.map(|v| m.positions[v as usize]);
+        let [p, q, s] = t.map(|v| sphere[v as usize]);
+        let am = [
+            (b - a).angle_between(c - a),
+            (c - b).angle_between(a - b),
+            (a - c).angle_between(b - c),
+        ];
+        let as_ = [
+            (q - p).angle_between(s - p),
+            (s - q).angle_between(p - q),
+            (p - s).angle_between(q - s),
+        ];
+        let sh = 0.5 * (q - p).cross(s - p).length()
+            / (4.0 * std::f64::consts::PI)
+            / (0.5 * (b - a).cross(c - a).length() / total_m);
+        for i in 0..3 {
+            let x = ((am[i] - as_[i]) / as_[i]).powi(2);
+            terms.push((x, f, am[i].to_degrees(), as_[i].to_degrees(), sh));
+        }
+    }
+    terms.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
+    let tot: f64 = terms.iter().map(|t| t.0).sum();
+    for t in terms.iter().take(8) {
+        eprintln!(
+            "  term {:.3e} ({:.1}% of sum) face {} input {:.2} deg sphere {:.4} deg area ratio {:.3e}",
+            t.0,
+            100.0 * t.0 / tot,
+            t.1,
+            t.2,
+            t.3,
+            t.4
+        );
+    }
 }

@@ -286,13 +286,18 @@ fn main() {
     }
 
     let md = render(&rows, &notes, &meshes_label, note.as_deref());
-    for line in target_lines(&rows, &Row::energy, "") {
+    for line in target_lines(&rows, &ENERGIES, &|r, e| certified_figures(r.energy(e)), "") {
         println!("{line}");
     }
-    for line in target_lines(&rows, &Row::newton, NEWTON_LABEL) {
+    for line in target_lines(
+        &rows,
+        &ENERGIES,
+        &|r, e| certified_figures(r.newton(e)),
+        NEWTON_LABEL,
+    ) {
         println!("{line}");
     }
-    for line in turned_target_lines(&rows) {
+    for line in target_lines(&rows, &TURNED, &turned_medians, &turned_label()) {
         println!("{line}");
     }
     if let Some(dir) = out.parent() {
@@ -645,7 +650,7 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
              not returned fails its targets.\n"
         );
         let _ = writeln!(s, "```");
-        for line in target_lines(rows, &Row::energy, "") {
+        for line in target_lines(rows, &ENERGIES, &|r, e| certified_figures(r.energy(e)), "") {
             let _ = writeln!(s, "{line}");
         }
         let _ = writeln!(s, "```");
@@ -658,7 +663,12 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
         );
         metrics_table(&mut s, &real, &Row::newton);
         let _ = writeln!(s, "\nThe targets, with these runs:\n\n```");
-        for line in target_lines(rows, &Row::newton, NEWTON_LABEL) {
+        for line in target_lines(
+            rows,
+            &ENERGIES,
+            &|r, e| certified_figures(r.newton(e)),
+            NEWTON_LABEL,
+        ) {
             let _ = writeln!(s, "{line}");
         }
         let _ = writeln!(s, "```");
@@ -772,100 +782,40 @@ fn turned_section(s: &mut String, real: &[&Row]) {
         "\nThe balanced and authalic targets by the medians (every one of the maps must be \
          certified):\n\n```"
     );
-    for line in turned_target_lines_of(real) {
+    for line in target_lines_of(real, &TURNED, &turned_medians, &turned_label()) {
         let _ = writeln!(s, "{line}");
     }
     let _ = writeln!(s, "```");
 }
 
-/// The balanced and authalic targets judged by the medians of the turned maps.
-fn turned_target_lines(rows: &[Row]) -> Vec<String> {
-    let real: Vec<&Row> = rows.iter().filter(|r| !r.energies.is_empty()).collect();
-    turned_target_lines_of(&real)
+/// The figures a target is judged on, `(log-area std, D_A mean)`, of
+/// a returned, certified map, or why there is none.
+fn certified_figures(run: Option<&Run>) -> Result<(f64, f64), String> {
+    match run {
+        Some(run) if certified(run) => {
+            let d = run.result.as_ref().unwrap();
+            Ok((d.log_area_std, d.angle_mean))
+        }
+        Some(run) => Err(format!("not certified ({})", status_cell(&run.result))),
+        None => Err("not run".into()),
+    }
 }
 
-fn turned_target_lines_of(real: &[&Row]) -> Vec<String> {
-    let (mut lines, mut passed, mut failed) = (Vec::new(), 0, 0);
-    let target = format!(
-        "balanced median of {} turned maps <= Praun-Hoppe",
-        TURNS + 1
-    );
-    for rf in &REFERENCES {
-        let Some(r) = real
-            .iter()
-            .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
-        else {
-            failed += 1;
-            lines.push(format!(
-                "FAIL {target}, {}: mesh not among the inputs",
-                rf.mesh
-            ));
-            continue;
-        };
-        let (figures, maps) = turned_figures(r, Energy::Balanced);
-        if figures.len() < maps {
-            failed += 1;
-            lines.push(format!(
-                "FAIL {target}, {}: {} of {maps} maps certified",
-                r.name,
-                figures.len()
-            ));
-            continue;
-        }
-        let area = least_median_largest(figures.iter().map(|f| f.0).collect()).1;
-        let angle = least_median_largest(figures.iter().map(|f| f.1).collect()).1;
-        let (a, b) = (
-            area <= rf.praun_hoppe_log_area_std,
-            angle <= rf.praun_hoppe_angle_mean,
-        );
-        if a && b {
-            passed += 1;
-        } else {
-            failed += 1;
-        }
-        lines.push(format!(
-            "{} {target}, {}: log-area std {area:.3} {} {}, D_A mean {angle:.4} {} {}",
-            if a && b { "PASS" } else { "FAIL" },
-            r.name,
-            if a { "<=" } else { ">" },
-            rf.praun_hoppe_log_area_std,
-            if b { "<=" } else { ">" },
-            rf.praun_hoppe_angle_mean
-        ));
+/// The medians of the figures of a real mesh's map with energy `e` (one
+/// of TURNED) and its turned maps, when every one of them is certified.
+fn turned_medians(r: &Row, e: Energy) -> Result<(f64, f64), String> {
+    let (figures, maps) = turned_figures(r, e);
+    if figures.len() < maps {
+        return Err(format!("{} of {maps} maps certified", figures.len()));
     }
-    let target = format!(
-        "authalic median of {} turned maps log-area std <= {AUTHALIC_LOG_AREA_STD}",
-        TURNS + 1
-    );
-    for r in real {
-        let (figures, maps) = turned_figures(r, Energy::Authalic);
-        let ok = figures.len() == maps && {
-            let m = least_median_largest(figures.iter().map(|f| f.0).collect()).1;
-            m <= AUTHALIC_LOG_AREA_STD
-        };
-        let what = if figures.len() < maps {
-            format!("{} of {maps} maps certified", figures.len())
-        } else {
-            format!(
-                "{:.3}",
-                least_median_largest(figures.iter().map(|f| f.0).collect()).1
-            )
-        };
-        if ok {
-            passed += 1;
-        } else {
-            failed += 1;
-        }
-        lines.push(format!(
-            "{} {target}, {}: {what}",
-            if ok { "PASS" } else { "FAIL" },
-            r.name
-        ));
-    }
-    lines.push(format!(
-        "targets (turned): {passed} passed, {failed} failed"
-    ));
-    lines
+    let median =
+        |f: fn(&(f64, f64)) -> f64| least_median_largest(figures.iter().map(f).collect()).1;
+    Ok((median(|f| f.0), median(|f| f.1)))
+}
+
+/// The label of the targets judged by the medians of the turned maps.
+fn turned_label() -> String {
+    format!(" median of {} turned maps", TURNS + 1)
 }
 
 /// The label of the targets of the Newton runs.
@@ -930,14 +880,20 @@ fn metric(run: Option<&Run>, f: impl Fn(&Distortion) -> String) -> String {
     }
 }
 
-/// The pass/fail line of every target on every mesh it applies to, then a
-/// summary; `pick` chooses the run of an energy (`label` after its name).
-fn target_lines(
-    rows: &[Row],
-    pick: &dyn Fn(&Row, Energy) -> Option<&Run>,
-    label: &str,
-) -> Vec<String> {
+/// What a target is judged on: the figures of an energy's map (or maps)
+/// of a real mesh, or why there are none.
+type Judge<'a> = &'a dyn Fn(&Row, Energy) -> Result<(f64, f64), String>;
+
+/// The pass/fail line of every target of the `energies` on every mesh it
+/// applies to, then a summary; `judge` gives the figures of an energy's
+/// map (`label` after its name).
+fn target_lines(rows: &[Row], energies: &[Energy], judge: Judge, label: &str) -> Vec<String> {
     let real: Vec<&Row> = rows.iter().filter(|r| !r.energies.is_empty()).collect();
+    target_lines_of(&real, energies, judge, label)
+}
+
+/// [`target_lines`] of the real meshes' rows.
+fn target_lines_of(real: &[&Row], energies: &[Energy], judge: Judge, label: &str) -> Vec<String> {
     let (mut lines, mut passed, mut failed) = (Vec::new(), 0, 0);
     let mut verdict = |ok: bool, text: String| {
         if ok {
@@ -947,42 +903,35 @@ fn target_lines(
         }
         lines.push(format!("{} {text}", if ok { "PASS" } else { "FAIL" }));
     };
-    // a returned, certified map of `e` on `r`, or why not
-    let map = |r: &Row, e: Energy| -> Result<Distortion, String> {
-        match pick(r, e) {
-            Some(run) if certified(run) => Ok(run.result.clone().unwrap()),
-            Some(run) => Err(format!("not certified ({})", status_cell(&run.result))),
-            None => Err("not run".into()),
-        }
-    };
     // The row of the mesh a reference figure is for.
     let row_of = |rf: &Reference| {
         real.iter()
             .find(|r| reference_of(&r.name).is_some_and(|x| x.mesh == rf.mesh))
     };
-    for rf in &REFERENCES {
+    let judged = |e: Energy| energies.contains(&e);
+    for rf in REFERENCES.iter().filter(|_| judged(Energy::Balanced)) {
         let target = format!("balanced{label} <= Praun-Hoppe");
         match row_of(rf) {
             None => verdict(
                 false,
                 format!("{target}, {}: mesh not among the inputs", rf.mesh),
             ),
-            Some(r) => match map(r, Energy::Balanced) {
+            Some(r) => match judge(r, Energy::Balanced) {
                 Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
-                Ok(d) => {
+                Ok((log_area_std, angle_mean)) => {
                     let (a, b) = (
-                        d.log_area_std <= rf.praun_hoppe_log_area_std,
-                        d.angle_mean <= rf.praun_hoppe_angle_mean,
+                        log_area_std <= rf.praun_hoppe_log_area_std,
+                        angle_mean <= rf.praun_hoppe_angle_mean,
                     );
                     verdict(
                         a && b,
                         format!(
                             "{target}, {}: log-area std {:.3} {} {}, D_A mean {:.4} {} {}",
                             r.name,
-                            d.log_area_std,
+                            log_area_std,
                             if a { "<=" } else { ">" },
                             rf.praun_hoppe_log_area_std,
-                            d.angle_mean,
+                            angle_mean,
                             if b { "<=" } else { ">" },
                             rf.praun_hoppe_angle_mean
                         ),
@@ -991,17 +940,18 @@ fn target_lines(
             },
         }
     }
-    for r in &real {
+    for r in real.iter().filter(|_| judged(Energy::Authalic)) {
         let target = format!("authalic{label} log-area std <= {AUTHALIC_LOG_AREA_STD}");
-        match map(r, Energy::Authalic) {
+        match judge(r, Energy::Authalic) {
             Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
-            Ok(d) => verdict(
-                d.log_area_std <= AUTHALIC_LOG_AREA_STD,
-                format!("{target}, {}: {:.3}", r.name, d.log_area_std),
+            Ok((log_area_std, _)) => verdict(
+                log_area_std <= AUTHALIC_LOG_AREA_STD,
+                format!("{target}, {}: {log_area_std:.3}", r.name),
             ),
         }
     }
-    for rf in REFERENCES.iter().filter(|x| x.scm_angle_mean.is_some()) {
+    let with_scm = |x: &&Reference| x.scm_angle_mean.is_some() && judged(Energy::Conformal);
+    for rf in REFERENCES.iter().filter(with_scm) {
         let scm = rf.scm_angle_mean.unwrap();
         let target = format!("conformal{label} D_A mean <= {CONFORMAL_OVER_SCM} x SCM");
         match row_of(rf) {
@@ -1009,16 +959,16 @@ fn target_lines(
                 false,
                 format!("{target}, {}: mesh not among the inputs", rf.mesh),
             ),
-            Some(r) => match map(r, Energy::Conformal) {
+            Some(r) => match judge(r, Energy::Conformal) {
                 Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
-                Ok(d) => {
-                    let ok = d.angle_mean <= CONFORMAL_OVER_SCM * scm;
+                Ok((_, angle_mean)) => {
+                    let ok = angle_mean <= CONFORMAL_OVER_SCM * scm;
                     verdict(
                         ok,
                         format!(
                             "{target}, {}: {:.4} {} {:.4} (SCM {scm})",
                             r.name,
-                            d.angle_mean,
+                            angle_mean,
                             if ok { "<=" } else { ">" },
                             CONFORMAL_OVER_SCM * scm
                         ),
