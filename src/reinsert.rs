@@ -93,7 +93,7 @@ use crate::error::{Result, Status, err};
 use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
 use crate::optimize::{
     self, FaceRef, Threads, Weights,
-    energy::{angle_square, reference_cots},
+    energy::{angle_square, reference_cots, term_weights},
 };
 use crate::options::BALANCED_AREA_WEIGHT;
 use crate::predicates::orient_origin;
@@ -146,6 +146,10 @@ pub struct ReinsertOptions {
     pub coarse_iterations: u32,
     /// Reference angles below this (degrees) are regularized at the levels.
     pub level_min_angle_deg: f64,
+    /// Whether the levels weight the terms of their faces as the final
+    /// phase does ([`term_weights`]: the angle term per face, the area term
+    /// by the square root of the share) rather than both by the share.
+    pub term_weights: bool,
     /// Möbius centring before each level sweep ([`mobius_center`]).
     pub mobius: bool,
     /// Whether the targets see each vertex at the centroid of its cluster.
@@ -182,6 +186,7 @@ impl Default for ReinsertOptions {
             coarse_work: 20_000,
             coarse_iterations: 10,
             level_min_angle_deg: 3.0,
+            term_weights: true,
             mobius: true,
             centroids: true,
             reembed: true,
@@ -209,10 +214,12 @@ impl ReinsertOptions {
     /// first could not place a split: those of the earlier releases (up to
     /// the last bits of the spherical area, which the energy has summed as
     /// a series for small faces since [`crate::optimize::energy::spherical_area`]
-    /// came in, these are the maps they made). The levels' energy has
-    /// no square of the angle term, the coarse levels (below 2000 vertices)
-    /// weigh area as the rest, and they run up to 20 iterations for at
-    /// most 4000 vertex visits.
+    /// came in, these are the step 5 they ran; the final phase after it
+    /// weights its faces' terms as [`term_weights`] has since). The
+    /// levels' energy has no square of the angle term and weights both
+    /// terms of a face by its share, the coarse levels (below 2000
+    /// vertices) weigh area as the rest, and they run up to 20 iterations
+    /// for at most 4000 vertex visits.
     pub fn previous(w: f64) -> Self {
         ReinsertOptions {
             area_weight: w,
@@ -221,6 +228,7 @@ impl ReinsertOptions {
             coarse_area_weight: 0.0,
             coarse_work: 4_000,
             coarse_iterations: 20,
+            term_weights: false,
             ..ReinsertOptions::default()
         }
     }
@@ -254,17 +262,27 @@ impl ReinsertOptions {
     /// least [`SPREAD_AREA_WEIGHT`] (the levels, coarse and fine, weigh
     /// area at least that, with the logarithmic angle term of
     /// [`crate::optimize::energy::angle_log`]);
-    /// the final phase keeps the map's own weight. Of all the options
+    /// the final phase keeps the map's own weight. The levels weight both
+    /// terms of a face by its share, as the first attempt did before
+    /// [`term_weights`]. Of all the options
     /// tried, these spread a long thin part the most while the mesh is
     /// coarse (`tube_study --large` has certified every tube at area weight
     /// 0.97 with them), at the cost of the map's angles.
+    ///
+    /// Measured: with the terms weighted as the first attempt weights
+    /// them, in this attempt and in the second and third, the conformal
+    /// map of the large 10^3 straight tube (32,002 vertices) was refused
+    /// by all four (the first at split 3384 of 31998, the last at 1878).
     ///
     /// Measured: a change in the last bits of the spherical area (its
     /// series for small faces) made the balanced map of the small 10^3
     /// straight tube refused by the first three attempts (at splits 2284,
     /// 187 and 1012 of 3184), and these options certified it.
     pub fn spread(w: f64) -> Self {
-        ReinsertOptions::for_area_weight(w.max(SPREAD_AREA_WEIGHT))
+        ReinsertOptions {
+            term_weights: false,
+            ..ReinsertOptions::for_area_weight(w.max(SPREAD_AREA_WEIGHT))
+        }
     }
 
     /// Placement only: the `eps` construction (and the rescue, with the
@@ -533,7 +551,15 @@ pub fn reinsert_with(
             }
             renew(pm, sphere, shape, opts, &work, &mut stats, threads);
             stats.levels += 1;
-            let refs = level_refs(pm, &sub, shape, &mut work, min_angle, threads);
+            let refs = level_refs(
+                pm,
+                &sub,
+                shape,
+                &mut work,
+                min_angle,
+                opts.term_weights,
+                threads,
+            );
             let w = if work.alive.len() < opts.coarse_below {
                 coarse_weights
             } else {
@@ -664,13 +690,15 @@ pub fn retry_coarse_area_weight(w: f64) -> f64 {
 /// the shape of the triangle of its corners' `shape` positions (cluster
 /// centroids), regularized below `min_angle`, and its share of the input
 /// area (the area its corners' clusters stand for, [`face_target`]; at
-/// least a thousandth of the mean).
+/// least a thousandth of the mean), with the weights of its terms
+/// ([`term_weights`]) if `weighted` (otherwise its share).
 fn level_refs(
     pm: &ProgressiveMesh,
     sub: &SubMesh,
     shape: &[DVec3],
     work: &mut Work,
     min_angle: f64,
+    weighted: bool,
     threads: &Threads,
 ) -> Vec<FaceRef> {
     let Work {
@@ -688,15 +716,15 @@ fn level_refs(
             .par_iter()
             .map(|&f| {
                 let t = pm.tri(f);
-                FaceRef {
-                    cot: reference_cots(
+                FaceRef::new(
+                    reference_cots(
                         shape[t[0] as usize],
                         shape[t[1] as usize],
                         shape[t[2] as usize],
                         min_angle,
                     ),
-                    share: face_target(pm, cluster, t),
-                }
+                    face_target(pm, cluster, t),
+                )
             })
             .collect()
     });
@@ -729,6 +757,9 @@ fn level_refs(
         for &i in &faces {
             refs[i].share /= sum;
         }
+    }
+    if weighted {
+        term_weights(&mut refs, faces.iter().copied());
     }
     refs
 }

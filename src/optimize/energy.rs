@@ -44,8 +44,11 @@
 //!
 //! Both terms are barriers: the energy is infinite for a face that is not
 //! positively oriented (in floating point; the exact check is separate).
-//! The face's energy is `share * d`, so the mesh's energy is the mean of
-//! `d` over the reference surface. `angle` and `area` come from the
+//! The face's energy is `d` with each term weighted by its own weight
+//! ([`FaceRef`], [`term_weights`]: the angle term by `1 / F`, the area
+//! term by the square root of the share, normalized); with both weighted
+//! by `share` the mesh's energy would be the mean of `d` over the
+//! reference surface. `angle` and `area` come from the
 //! options' area weight `w`: `area = w`, `angle = max(1 - w, MIN_ANGLE)`,
 //! `square = angle_square(w)`.
 
@@ -160,23 +163,101 @@ impl Weights {
 }
 
 /// What a face is compared with: the cotangents of its reference triangle
-/// at its three corners (in the face's corner order), and its share of the
-/// reference area (the shares of a mesh sum to 1).
+/// at its three corners (in the face's corner order) and its share of the
+/// reference area (the shares of a mesh sum to 1), and the weights of its
+/// two terms in the mesh's energy ([`term_weights`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FaceRef {
     pub cot: [f64; 3],
+    /// The face's share of the reference area: the area term's target.
     pub share: f64,
+    /// The weights of the face's angle and area terms (each sums to 1
+    /// over the mesh). The product term, which the presets leave out, is
+    /// weighted by `share`.
+    pub angle_weight: f64,
+    pub area_weight: f64,
 }
 
 impl FaceRef {
+    /// A reference whose two terms are weighted by its share, as in the
+    /// continuous energy (the mean of `d` over the reference surface);
+    /// [`term_weights`] gives the weights the optimizer uses.
+    pub fn new(cot: [f64; 3], share: f64) -> FaceRef {
+        FaceRef {
+            cot,
+            share,
+            angle_weight: share,
+            area_weight: share,
+        }
+    }
+
     /// The same reference with the corners rotated so that corner `i` comes first.
     #[inline]
     pub fn rotated(&self, i: usize) -> FaceRef {
         let c = self.cot;
         FaceRef {
             cot: [c[i], c[(i + 1) % 3], c[(i + 2) % 3]],
-            share: self.share,
+            ..*self
         }
+    }
+}
+
+/// Sets the weights of the two terms of the faces `faces` of `refs` (their
+/// shares set; the sums run in the order of `faces`): every face's angle
+/// term weighs the same, `1 / F`, and its area term weighs in proportion
+/// to the square root of its share.
+///
+/// The figures the maps are judged by count faces, not area: the D_A mean
+/// of eq. (5) is a mean over the faces' angles and the log-area std a
+/// standard deviation over faces, each face counting once. Weighted by
+/// share (the continuous energy), a small face counts for little in both
+/// terms, and the optimizer gives it up first: a face of a tenth of the
+/// mean share blown up 20 times costs a tenth of what a mean face blown up
+/// as much costs, and moves the log-area std as much. The angle term
+/// weighted per face is what eq. (5) counts; the area term weighted by the
+/// square root of the share sits halfway (on a logarithmic scale) between
+/// the share and the face.
+///
+/// Measured with `energy_study --weight 0.77 --rotate 4` (five maps per
+/// mesh, each turned by 0 to 4 millionths of a radian: the same map up to
+/// rounding), against b8caf5d, which weighted both terms by share: six of
+/// the eight shared meshes have the medians of both figures at or below
+/// Praun-Hoppe's instead of five, and on those six every one of the five
+/// maps does (at b8caf5d the largest of cheburashka's, homer's and spot's
+/// log-area std and nefertiti's D_A mean did not). Medians, new against
+/// b8caf5d: log-area std of homer 0.508 against 0.552, cheburashka 0.437
+/// against 0.447, dino 1.490 against 1.522, nefertiti 0.226 against
+/// 0.243, spot 0.265 against 0.282, blobby 0.121 against 0.198, fandisk
+/// 0.172 against 0.185, cactus 0.832 against 0.830; D_A mean of homer
+/// 0.746 against 1.211, dino 3.61 against 4.23, nefertiti 0.566 against
+/// 0.638 (largest 0.576 against 0.855; Praun-Hoppe 0.617), spot 0.600
+/// against 0.665, blobby 0.0712 against 0.0726, fandisk 0.1033 against
+/// 0.1027. The authalic energy (`--weight 0.99`), log-area std medians:
+/// cactus 0.378 against 0.432, dino 0.573 against 0.660, homer 0.112
+/// against 0.120, cheburashka 0.138 against 0.140 (largest 0.146 against
+/// 0.157, above the 0.15 target), spot 0.082 against 0.071. The conformal
+/// energy (`--weight 0 --newton`): D_A medians of blobby 0.0009 against
+/// 0.0010, spot 0.0076 against 0.0081, fandisk 0.0013 as before.
+/// Other weightings, measured the same way on a scratch build:
+/// both terms per face made blobby's D_A mean 0.0773 (above 0.073); the
+/// area per face and the angle by share, 0.0904; the angle per face and
+/// the area by share left the log-area std of homer at 0.632 and of
+/// cheburashka at 0.468 (above 0.574 and 0.465).
+pub fn term_weights(refs: &mut [FaceRef], faces: impl Iterator<Item = usize> + Clone) {
+    let count = faces.clone().count();
+    if count == 0 {
+        return;
+    }
+    let per_face = 1.0 / count as f64;
+    let total: f64 = faces.clone().map(|f| refs[f].share.sqrt()).sum();
+    for f in faces {
+        let r = &mut refs[f];
+        r.angle_weight = per_face;
+        r.area_weight = if total > 0.0 {
+            r.share.sqrt() / total
+        } else {
+            per_face
+        };
     }
 }
 
@@ -317,10 +398,12 @@ fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
         chord,
         sph,
         target,
-        energy: r.share * (w.angle * f + w.area * a + w.product * m * a),
-        km: r.share * (w.angle * df + w.product * a),
-        ka: r.share * (w.area + w.product * m),
-        kmm: r.share * w.angle * ddf,
+        energy: r.angle_weight * w.angle * f
+            + r.area_weight * w.area * a
+            + r.share * w.product * m * a,
+        km: r.angle_weight * w.angle * df + r.share * w.product * a,
+        ka: r.area_weight * w.area + r.share * w.product * m,
+        kmm: r.angle_weight * w.angle * ddf,
     })
 }
 
@@ -512,11 +595,20 @@ mod tests {
     #[test]
     fn gradient_matches_finite_differences() {
         let p = tri();
-        let r = FaceRef {
-            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
-            share: 0.3,
+        let by_share = FaceRef::new(
+            reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
+            0.3,
+        );
+        // Terms weighted apart from the share (as term_weights sets them).
+        let apart = FaceRef {
+            angle_weight: 0.05,
+            area_weight: 0.7,
+            ..by_share
         };
-        for w in [0.0, 0.5, 0.96, 0.99] {
+        for (r, w) in [by_share, apart]
+            .into_iter()
+            .flat_map(|r| [0.0, 0.5, 0.96, 0.99].map(|w| (r, w)))
+        {
             let w = Weights::from_area_weight(w);
             let (e, g) = face_gradient(&p, &r, w).unwrap();
             assert!((e - face_energy(&p, &r, w)).abs() < 1e-14);
@@ -538,12 +630,47 @@ mod tests {
     }
 
     #[test]
+    fn term_weights_count_each_face_once_for_angles_and_by_root_share_for_area() {
+        let shares = [0.5, 0.125, 0.02, 0.355];
+        let mut refs: Vec<FaceRef> = shares.iter().map(|&s| FaceRef::new([0.5; 3], s)).collect();
+        // Only faces 0, 1 and 3: face 2 keeps its share weights.
+        term_weights(&mut refs, [0usize, 1, 3].into_iter());
+        let root: f64 = [0.5f64, 0.125, 0.355].iter().map(|s| s.sqrt()).sum();
+        for f in [0, 1, 3] {
+            assert_eq!(refs[f].angle_weight, 1.0 / 3.0);
+            assert!((refs[f].area_weight - shares[f].sqrt() / root).abs() < 1e-15);
+            assert_eq!(refs[f].share, shares[f]);
+        }
+        assert_eq!(refs[2], FaceRef::new([0.5; 3], 0.02));
+        let total: f64 = [0, 1, 3].iter().map(|&f| refs[f].area_weight).sum();
+        assert!((total - 1.0).abs() < 1e-15);
+        // A face's energy is its angle term times its angle weight plus its
+        // area term times its area weight: here a similar face blown up 4 times.
+        let p = tri();
+        let sph = crate::visibility::spherical_area(p[0], p[1], p[2]);
+        let cot = reference_cots(p[0], p[1], p[2], 0.01);
+        let r = FaceRef {
+            angle_weight: 0.25,
+            area_weight: 0.5,
+            ..FaceRef::new(cot, sph / (4.0 * FOUR_PI))
+        };
+        let w = Weights::from_area_weight(0.5);
+        let (f, _, _) = w.angle_term(1.0);
+        let expected = 0.25 * w.angle * f + 0.5 * w.area * 0.5 * (4.0 + 0.25);
+        assert!(
+            (face_energy(&p, &r, w) - expected).abs() < 1e-9,
+            "{} {expected}",
+            face_energy(&p, &r, w)
+        );
+    }
+
+    #[test]
     fn newton_hessian_of_the_angle_term_matches_finite_differences() {
         let p = tri();
-        let r = FaceRef {
-            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
-            share: 0.3,
-        };
+        let r = FaceRef::new(
+            reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.3, 0.8, 0.0), 0.01),
+            0.3,
+        );
         for (square, log) in [(0.0, 0.0), (1.5, 0.0), (0.0, 1.0), (1.5, 0.5)] {
             let w = Weights {
                 angle: 1.0,
@@ -608,10 +735,10 @@ mod tests {
             1.0 + p[0].dot(p[1]) + p[1].dot(p[2]) + p[2].dot(p[0]),
         );
         let share = 2.0 * num.atan2(den) / (4.0 * std::f64::consts::PI);
-        let r = FaceRef {
-            cot: reference_cots(p[0] * 3.0, p[1] * 3.0, p[2] * 3.0, 0.01),
+        let r = FaceRef::new(
+            reference_cots(p[0] * 3.0, p[1] * 3.0, p[2] * 3.0, 0.01),
             share,
-        };
+        );
         let w = Weights::from_area_weight(0.5);
         let e = face_energy(&p, &r, w);
         assert!(
@@ -633,10 +760,7 @@ mod tests {
             DVec3::Y,
             DVec3::new(-1.0, -1e-17, 0.0).normalize(),
         ];
-        let r = FaceRef {
-            cot: [0.5; 3],
-            share: 0.5,
-        };
+        let r = FaceRef::new([0.5; 3], 0.5);
         if orient_origin(p[0], p[1], p[2]) == 1 {
             let e = face_energy(&p, &r, Weights::from_area_weight(1.0));
             assert!(e.is_finite());
@@ -666,10 +790,10 @@ mod tests {
         assert_steps_at_most(angle_square, 0.0101);
         // A needle costs more with it, a similarity the same.
         let p = tri();
-        let r = FaceRef {
-            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.8, 0.0), 0.01),
-            share: 0.3,
-        };
+        let r = FaceRef::new(
+            reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.8, 0.0), 0.01),
+            0.3,
+        );
         let w = Weights::from_area_weight(0.75);
         assert!(face_energy(&p, &r, w) > face_energy(&p, &r, Weights { square: 0.0, ..w }));
     }
@@ -690,10 +814,7 @@ mod tests {
         // than with m, and more than a similarity.
         let p = tri();
         let share = 0.3;
-        let similar = FaceRef {
-            cot: reference_cots(p[0], p[1], p[2], 0.01),
-            share,
-        };
+        let similar = FaceRef::new(reference_cots(p[0], p[1], p[2], 0.01), share);
         let plain = Weights {
             log: 0.0,
             ..Weights::from_area_weight(0.99)
@@ -704,10 +825,10 @@ mod tests {
             face_energy(&p, &similar, plain),
         );
         assert!((a - b).abs() < 1e-12 * b, "{a} {b}");
-        let stretched = FaceRef {
-            cot: reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.05, 0.0), 0.01),
+        let stretched = FaceRef::new(
+            reference_cots(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.05, 0.0), 0.01),
             share,
-        };
+        );
         let (a, b) = (
             face_energy(&p, &stretched, log),
             face_energy(&p, &stretched, plain),

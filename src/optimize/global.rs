@@ -315,13 +315,14 @@ fn cubic(t: &[u32; 3], pos: &[DVec3], dir: &[DVec3]) -> (f64, f64, f64, f64) {
     (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
 }
 
-/// A face's energy per unit of its reference area counts at most this
-/// much in [`Energies::capped`].
+/// A face's energy per unit of its weight counts at most this much in
+/// [`Energies::capped`].
 const CAP: f64 = 1e3;
 
 /// The energy of a mesh before a global step: `total`, the sum of the
 /// faces' energies, and `capped`, the same sum with each face's term per
-/// unit of its reference area capped at [`CAP`]. A few nearly degenerate
+/// unit of its weight (the mean of the weights of its two terms,
+/// [`FaceRef`]) capped at [`CAP`]. A few nearly degenerate
 /// faces can hold nearly all of the total (1e295 on a crushed tube), and
 /// then the rest of the mesh can improve a lot without changing the total
 /// visibly: the convergence test of [`super::optimize_embedding`] looks at
@@ -342,7 +343,11 @@ impl Energies {
     pub(super) fn of(total: f64, fe: &[f64], refs: &[FaceRef]) -> Energies {
         Energies {
             total,
-            capped: super::cg::capped_sum(fe, |f| refs[f].share, CAP),
+            capped: super::cg::capped_sum(
+                fe,
+                |f| 0.5 * (refs[f].angle_weight + refs[f].area_weight),
+                CAP,
+            ),
         }
     }
 }

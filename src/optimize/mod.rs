@@ -307,20 +307,21 @@ pub fn face_refs(
     let mean = areas.iter().sum::<f64>() / tris.len().max(1) as f64;
     let floor = min_share * mean;
     let total: f64 = areas.iter().map(|&a| a.max(floor)).sum();
-    tris.iter()
+    let mut refs: Vec<FaceRef> = tris
+        .iter()
         .zip(&areas)
         .map(|(t, &a)| {
             let [p0, p1, p2] = t.map(|v| reference[v as usize]);
-            FaceRef {
-                cot: energy::reference_cots(p0, p1, p2, min_angle),
-                share: if total > 0.0 {
-                    a.max(floor) / total
-                } else {
-                    1.0 / tris.len() as f64
-                },
-            }
+            let share = if total > 0.0 {
+                a.max(floor) / total
+            } else {
+                1.0 / tris.len() as f64
+            };
+            FaceRef::new(energy::reference_cots(p0, p1, p2, min_angle), share)
         })
-        .collect()
+        .collect();
+    energy::term_weights(&mut refs, 0..tris.len());
+    refs
 }
 
 /// The step of all vertices that each iteration of [`optimize_embedding`] takes.

@@ -118,7 +118,7 @@ pub fn vertex_step(q: DVec3, star: &[StarFace], w: Weights) -> Option<DVec3> {
     // stars that Newton steps, hemmed in by the barrier, only nibble at.
     let least: f64 = star
         .iter()
-        .map(|f| f.r.share * (w.angle + w.area + w.product))
+        .map(|f| f.r.angle_weight * w.angle + f.r.area_weight * w.area + f.r.share * w.product)
         .sum();
     if e0 > JUMP_ABOVE * least
         && let Some(q) = jump(q, e0, star, w)
