@@ -57,6 +57,17 @@ pub enum Curvature {
 /// 0.76, 0.78 and 0.8: 0.77 stays, and the sixth mesh of the table is met
 /// by the chance of the unturned input. A change that moves a figure by
 /// less than that spread is not measured by one map.
+///
+/// All of the above weighted both terms of a face by its share. Since the
+/// angle term weighs each face the same and the area term the square
+/// root of its share ([`crate::optimize::energy::term_weights`]), by the
+/// medians of the same five maps six meshes meet both figures at 0.75 and
+/// 0.77 and five at 0.79 (blobby's D_A mean 0.0685, 0.0712 and 0.0741
+/// against 0.073), and at 0.75 and 0.77 every one of the five maps of the
+/// six does. 0.77 stays, with the wider margins of the turned maps: the
+/// largest log-area std of homer 0.535 against 0.566 at 0.75 (0.574),
+/// of cheburashka 0.461 against 0.460 (0.465); nefertiti's largest D_A
+/// mean 0.576 and 0.574 (0.617).
 pub const BALANCED_AREA_WEIGHT: f64 = 0.77;
 
 /// What the optimizer of the sphere embedding ([`crate::optimize`]) minimizes.
