@@ -20,7 +20,7 @@
 //! the run is, for instance which pipeline stages were in place). Every number in the output comes
 //! from this run: the library's own pipeline (which certifies every map it
 //! returns) and `spherize::metrics::measure` on the result, except the
-//! reference figures of [`REFERENCES`], which are quoted constants and are
+//! reference figures of [`spherize_cli::targets::REFERENCES`], which are quoted constants and are
 //! labelled as such in the output.
 
 use std::fmt::Write as _;
@@ -29,6 +29,9 @@ use std::time::Instant;
 
 use spherize::metrics::{Distortion, measure};
 use spherize::{Energy, Error, Mesh, Method, Options, Progress, Status, ValidateOptions, shapes};
+use spherize_cli::targets::{
+    AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES, Reference, reference_of,
+};
 use spherize_cli::turn::{least_median_largest, turned};
 
 const METHODS: [(Method, &str); 3] = [
@@ -47,47 +50,6 @@ const TURNS: u32 = 4;
 const TURNED: [Energy; 2] = [Energy::Balanced, Energy::Authalic];
 /// The final phase with Newton steps (`Options::newton`), and its iterations.
 const NEWTON_SWEEPS: u32 = 12;
-
-/// Reference figures, quoted (not measured by this command), per mesh stem:
-/// Praun and Hoppe's own SphereParam program as measured by us (log-area std,
-/// D_A mean), and the D_A mean of Choi et al.'s spherical conformal map (SCM)
-/// where it returns a valid map.
-struct Reference {
-    mesh: &'static str,
-    praun_hoppe_log_area_std: f64,
-    praun_hoppe_angle_mean: f64,
-    scm_angle_mean: Option<f64>,
-}
-
-const REFERENCES: [Reference; 8] = [
-    reference("blobby", 0.225, 0.073, Some(0.0025)),
-    reference("cactus", 0.639, 8.35, None),
-    reference("cheburashka", 0.465, 1.63, None),
-    reference("dino", 0.981, 13.7, None),
-    reference("fandisk", 0.187, 0.140, Some(0.0019)),
-    reference("homer", 0.574, 2.28, None),
-    reference("nefertiti", 0.313, 0.617, None),
-    reference("spot", 0.354, 0.723, Some(0.0072)),
-];
-
-const fn reference(mesh: &'static str, lstd: f64, da: f64, scm: Option<f64>) -> Reference {
-    Reference {
-        mesh,
-        praun_hoppe_log_area_std: lstd,
-        praun_hoppe_angle_mean: da,
-        scm_angle_mean: scm,
-    }
-}
-
-/// Targets: authalic log-area std at most this on every mesh.
-const AUTHALIC_LOG_AREA_STD: f64 = 0.15;
-/// Targets: conformal D_A mean at most this multiple of SCM's.
-const CONFORMAL_OVER_SCM: f64 = 2.0;
-
-fn reference_of(name: &str) -> Option<&'static Reference> {
-    let stem = name.split('.').next().unwrap_or(name);
-    REFERENCES.iter().find(|r| r.mesh == stem)
-}
 
 struct Run {
     result: Result<Distortion, Error>,
