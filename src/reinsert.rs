@@ -760,6 +760,11 @@ fn level_refs(
     }
     if weighted {
         term_weights(&mut refs, faces.iter().copied());
+    } else {
+        for &i in &faces {
+            let r = &mut refs[i];
+            (r.angle_weight, r.area_weight) = (r.share, r.share);
+        }
     }
     refs
 }
@@ -1541,6 +1546,9 @@ mod tests {
         let r = ReinsertOptions::retry(0.75);
         assert!(!r.angle_square && r.coarse_below == 2000);
         assert_eq!((r.coarse_work, r.coarse_iterations), (8_000, 40));
+        // Only the first attempt weights the levels' terms apart from the share.
+        assert!(ReinsertOptions::for_area_weight(0.77).term_weights);
+        assert!(!p.term_weights && !r.term_weights && !ReinsertOptions::spread(0.77).term_weights);
     }
 
     /// A hierarchy of a generated shape: the visibility fallback on the

@@ -8,6 +8,11 @@
 //! same input, turned" shows how far the figures move when the input is
 //! only turned by a millionth of a radian: on the meshes listed here every
 //! turned map met its target too). The targets still missed are printed.
+//! Some margins are small (cheburashka's authalic log-area std 0.138
+//! against 0.15, blobby's balanced D_A mean 0.0712 against 0.073): a change
+//! that only reorders a sum can move a figure by that much, and then
+//! fails here although the maps are no worse; the turned maps of
+//! docs/results.md say whether it did.
 
 mod common;
 
@@ -38,11 +43,18 @@ fn the_targets_met_today_stay_met() {
     let mut missed = Vec::new();
     let mut open = Vec::new();
     for rf in &REFERENCES {
-        let file = ["obj", "off"]
+        let Some(file) = ["obj", "off"]
             .iter()
             .map(|ext| dir.join("valid").join(format!("{}.{ext}", rf.mesh)))
             .find(|p| p.exists())
-            .unwrap_or_else(|| panic!("{}: no .obj or .off in {}", rf.mesh, dir.display()));
+        else {
+            eprintln!(
+                "skipped {}: no .obj or .off in {}/valid",
+                rf.mesh,
+                dir.display()
+            );
+            continue;
+        };
         let m = read_mesh(&file, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
         let figures = |energy: Energy| {
             let opts = Options {

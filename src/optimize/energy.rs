@@ -6,8 +6,7 @@
 //! triangle, `A_s` the area of the spherical triangle (the sphere has
 //! `4 pi`, so `4 pi share` is the area the face should have) and
 //! `C = sum_i cot_i |e_i|^2` (`e_i` the sphere edge opposite corner `i`,
-//! `cot_i` the reference's cotangent at `i`), the energy per unit of the
-//! reference's area is
+//! `cot_i` the reference's cotangent at `i`), the face's distortion is
 //!
 //! ```text
 //! d = angle * f(m)  +  area * (r + 1/r) / 2,
@@ -375,9 +374,10 @@ struct Terms {
     target: f64,
     energy: f64,
     /// Weights of the derivatives of `m` and of the area term,
-    /// `share * (angle * f'(m) + product * area term)` and
-    /// `share * (area + product * m)`, and of `(grad m)(grad m)^T` in the
-    /// Hessian, `share * angle * f''(m)`.
+    /// `angle_weight * angle * f'(m) + share * product * area term` and
+    /// `area_weight * area + share * product * m`, and of
+    /// `(grad m)(grad m)^T` in the Hessian, `angle_weight * angle * f''(m)`
+    /// (the weights of [`FaceRef`]).
     km: f64,
     ka: f64,
     kmm: f64,
@@ -448,8 +448,9 @@ impl Terms {
     }
 }
 
-/// The energy `share * d` of a face (see the module notes); infinite when
-/// the face is not positively oriented or has no area.
+/// The energy of a face: `d` with its terms weighted by the face's
+/// weights (see the module notes); infinite when the face is not
+/// positively oriented or has no area.
 #[inline]
 pub fn face_energy(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> f64 {
     parts(p, r)
