@@ -14,7 +14,10 @@
 //! first only by the rounding of its input: the spread is how far a
 //! figure can move on a change that is nothing but rounding (a reordered
 //! sum in the optimizer moves it as much), and a target met with a smaller
-//! margin than that is met by chance.
+//! margin than that is met by chance. On the meshes with a quoted
+//! Praun-Hoppe figure ([`spherize_cli::targets`]) it also says whether the
+//! medians, and every map, are at or below both, and counts the meshes
+//! per weight.
 //!
 //! With `WORST=1` in the environment it also prints, per map, the eight
 //! largest terms of eq. (5) (which faces dominate the D_A mean).
@@ -24,6 +27,7 @@ use std::time::Instant;
 
 use spherize::{Options, Progress, metrics, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
+use spherize_cli::targets::reference_of;
 use spherize_cli::turn::{least_median_largest, turned};
 
 fn main() {
@@ -140,21 +144,53 @@ fn main() {
     if !spreads.is_empty() {
         println!();
         println!(
-            "| mesh | weight | maps | log-area std least | median | largest | D_A mean least | median | largest |"
+            "| mesh | weight | maps | log-area std least | median | largest | D_A mean least | median | largest | <= Praun-Hoppe: medians | every map |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|");
+        // Per weight: meshes with a Praun-Hoppe figure, and how many meet
+        // both figures by the medians and with every map.
+        let mut counts: Vec<(f64, usize, usize, usize)> = Vec::new();
         for (name, w, figures, runs) in spreads {
             let area = least_median_largest(figures.iter().map(|f| f.0).collect());
             let angle = least_median_largest(figures.iter().map(|f| f.1).collect());
+            let all = figures.len() as u32 == runs;
+            let verdict = reference_of(&name).map(|rf| {
+                let meets = |l: f64, a: f64| {
+                    l <= rf.praun_hoppe_log_area_std && a <= rf.praun_hoppe_angle_mean
+                };
+                (
+                    all && meets(area.1, angle.1),
+                    all && figures.iter().all(|f| meets(f.0, f.1)),
+                )
+            });
+            let word = |ok: bool| if ok { "yes" } else { "no" };
             println!(
-                "| {name} | {w} | {} of {runs} | {:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {:.4} |",
+                "| {name} | {w} | {} of {runs} | {:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {:.4} | {} | {} |",
                 figures.len(),
                 area.0,
                 area.1,
                 area.2,
                 angle.0,
                 angle.1,
-                angle.2
+                angle.2,
+                verdict.map_or("–", |v| word(v.0)),
+                verdict.map_or("–", |v| word(v.1)),
+            );
+            if let Some((median, every)) = verdict {
+                let i = counts.iter().position(|c| c.0 == w).unwrap_or_else(|| {
+                    counts.push((w, 0, 0, 0));
+                    counts.len() - 1
+                });
+                let c = &mut counts[i];
+                c.1 += 1;
+                c.2 += median as usize;
+                c.3 += every as usize;
+            }
+        }
+        println!();
+        for (w, meshes, median, every) in counts {
+            println!(
+                "weight {w}: {median} of {meshes} meshes at or below both Praun-Hoppe figures by the medians, {every} with every map"
             );
         }
     }
