@@ -155,9 +155,7 @@ fn main() {
             let angle = least_median_largest(figures.iter().map(|f| f.1).collect());
             let all = figures.len() as u32 == runs;
             let verdict = reference_of(&name).map(|rf| {
-                let meets = |l: f64, a: f64| {
-                    l <= rf.praun_hoppe_log_area_std && a <= rf.praun_hoppe_angle_mean
-                };
+                let meets = |l: f64, a: f64| rf.balanced(l, a) == (true, true);
                 (
                     all && meets(area.1, angle.1),
                     all && figures.iter().all(|f| meets(f.0, f.1)),

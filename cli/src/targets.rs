@@ -43,6 +43,29 @@ pub const AUTHALIC_LOG_AREA_STD: f64 = 0.15;
 /// The conformal energy's target: D_A mean at most this multiple of SCM's.
 pub const CONFORMAL_OVER_SCM: f64 = 2.0;
 
+impl Reference {
+    /// The balanced energy's target, per figure: whether the log-area std
+    /// and the D_A mean are at or below Praun-Hoppe's (the target is met
+    /// when both are).
+    pub fn balanced(&self, log_area_std: f64, angle_mean: f64) -> (bool, bool) {
+        (
+            log_area_std <= self.praun_hoppe_log_area_std,
+            angle_mean <= self.praun_hoppe_angle_mean,
+        )
+    }
+
+    /// The conformal energy's bound on the D_A mean ([`CONFORMAL_OVER_SCM`]
+    /// times SCM's), on the meshes with an SCM figure.
+    pub fn conformal_bound(&self) -> Option<f64> {
+        self.scm_angle_mean.map(|scm| CONFORMAL_OVER_SCM * scm)
+    }
+}
+
+/// Whether an authalic map's log-area std meets its target.
+pub fn authalic(log_area_std: f64) -> bool {
+    log_area_std <= AUTHALIC_LOG_AREA_STD
+}
+
 /// The reference of a mesh file name (`spot.obj`: `spot`).
 pub fn reference_of(name: &str) -> Option<&'static Reference> {
     let stem = name.split('.').next().unwrap_or(name);

@@ -19,7 +19,7 @@ mod common;
 use spherize::metrics::measure;
 use spherize::{Energy, Options, Progress, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
-use spherize_cli::targets::{AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES};
+use spherize_cli::targets::{AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES, authalic};
 
 /// The meshes whose targets are met, per energy; the others are open gaps
 /// of the issue (cactus and dino: log-area std).
@@ -75,7 +75,7 @@ fn the_targets_met_today_stay_met() {
         let (l, a) = figures(Energy::Balanced);
         judge(
             &BALANCED_MET,
-            l <= rf.praun_hoppe_log_area_std && a <= rf.praun_hoppe_angle_mean,
+            rf.balanced(l, a) == (true, true),
             format!(
                 "{} balanced: log-area std {l:.3} (Praun-Hoppe {}), D_A mean {a:.4} ({})",
                 rf.mesh, rf.praun_hoppe_log_area_std, rf.praun_hoppe_angle_mean
@@ -84,17 +84,17 @@ fn the_targets_met_today_stay_met() {
         let (l, _) = figures(Energy::Authalic);
         judge(
             &AUTHALIC_MET,
-            l <= AUTHALIC_LOG_AREA_STD,
+            authalic(l),
             format!(
                 "{} authalic: log-area std {l:.3} (at most {AUTHALIC_LOG_AREA_STD})",
                 rf.mesh
             ),
         );
-        if let Some(scm) = rf.scm_angle_mean {
+        if let (Some(scm), Some(bound)) = (rf.scm_angle_mean, rf.conformal_bound()) {
             let (_, a) = figures(Energy::Conformal);
             judge(
                 &CONFORMAL_MET,
-                a <= CONFORMAL_OVER_SCM * scm,
+                a <= bound,
                 format!(
                     "{} conformal: D_A mean {a:.4} (at most {CONFORMAL_OVER_SCM} x SCM {scm})",
                     rf.mesh

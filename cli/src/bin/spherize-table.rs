@@ -30,7 +30,7 @@ use std::time::Instant;
 use spherize::metrics::{Distortion, measure};
 use spherize::{Energy, Error, Mesh, Method, Options, Progress, Status, ValidateOptions, shapes};
 use spherize_cli::targets::{
-    AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES, Reference, reference_of,
+    AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES, Reference, authalic, reference_of,
 };
 use spherize_cli::turn::{least_median_largest, turned};
 
@@ -881,10 +881,7 @@ fn target_lines_of(real: &[&Row], energies: &[Energy], judge: Judge, label: &str
             Some(r) => match judge(r, Energy::Balanced) {
                 Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
                 Ok((log_area_std, angle_mean)) => {
-                    let (a, b) = (
-                        log_area_std <= rf.praun_hoppe_log_area_std,
-                        angle_mean <= rf.praun_hoppe_angle_mean,
-                    );
+                    let (a, b) = rf.balanced(log_area_std, angle_mean);
                     verdict(
                         a && b,
                         format!(
@@ -907,14 +904,14 @@ fn target_lines_of(real: &[&Row], energies: &[Energy], judge: Judge, label: &str
         match judge(r, Energy::Authalic) {
             Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
             Ok((log_area_std, _)) => verdict(
-                log_area_std <= AUTHALIC_LOG_AREA_STD,
+                authalic(log_area_std),
                 format!("{target}, {}: {log_area_std:.3}", r.name),
             ),
         }
     }
-    let with_scm = |x: &&Reference| x.scm_angle_mean.is_some() && judged(Energy::Conformal);
+    let with_scm = |x: &&Reference| x.conformal_bound().is_some() && judged(Energy::Conformal);
     for rf in REFERENCES.iter().filter(with_scm) {
-        let scm = rf.scm_angle_mean.unwrap();
+        let (scm, bound) = (rf.scm_angle_mean.unwrap(), rf.conformal_bound().unwrap());
         let target = format!("conformal{label} D_A mean <= {CONFORMAL_OVER_SCM} x SCM");
         match row_of(rf) {
             None => verdict(
@@ -924,7 +921,7 @@ fn target_lines_of(real: &[&Row], energies: &[Energy], judge: Judge, label: &str
             Some(r) => match judge(r, Energy::Conformal) {
                 Err(why) => verdict(false, format!("{target}, {}: {why}", r.name)),
                 Ok((_, angle_mean)) => {
-                    let ok = angle_mean <= CONFORMAL_OVER_SCM * scm;
+                    let ok = angle_mean <= bound;
                     verdict(
                         ok,
                         format!(
@@ -932,7 +929,7 @@ fn target_lines_of(real: &[&Row], energies: &[Energy], judge: Judge, label: &str
                             r.name,
                             angle_mean,
                             if ok { "<=" } else { ">" },
-                            CONFORMAL_OVER_SCM * scm
+                            bound
                         ),
                     );
                 }
