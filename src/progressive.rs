@@ -336,6 +336,49 @@ impl ProgressiveMesh {
         Some(c)
     }
 
+    /// Undoes the split `c` that [`split`](Self::split) just returned,
+    /// when no other split or collapse came between them but splits of
+    /// other vertices whose faces share no vertex with the faces of `c`'s
+    /// two ends: the mesh, its history and every face list come back as
+    /// they were before the split, bit for bit (unlike [`collapse`](Self::collapse),
+    /// which reorders the face lists). `kept_faces` is
+    /// [`faces_of`](Self::faces_of)`(c.kept)` as it was before the split.
+    pub fn unsplit(&mut self, c: &Collapse, kept_faces: &[u32]) {
+        let (removed, kept) = (c.removed, c.kept);
+        debug_assert_eq!(self.relinked.len(), c.relinked_start as usize);
+        // The split pushed the relinked faces onto removed's (empty) list
+        // in the history's order, then the two dead faces.
+        let faces = std::mem::take(&mut self.vf[removed as usize]);
+        for &f in &faces {
+            if c.dead.contains(&f) {
+                continue;
+            }
+            for w in self.tris[f as usize].iter_mut() {
+                if *w == removed {
+                    *w = kept;
+                }
+            }
+            self.relinked.push(f);
+        }
+        debug_assert_eq!(self.relinked.len(), c.relinked_end as usize);
+        self.vf[kept as usize] = FaceList::from_slice(kept_faces);
+        for d in c.dead {
+            self.face_alive[d as usize] = false;
+            for w in self.tris[d as usize] {
+                if w != removed && w != kept {
+                    let l = &mut self.vf[w as usize];
+                    if let Some(i) = l.iter().rposition(|&g| g == d) {
+                        l.remove(i);
+                    }
+                }
+            }
+        }
+        self.vertex_alive[removed as usize] = false;
+        self.alive_vertices -= 1;
+        self.alive_faces -= 2;
+        self.collapses.push(*c);
+    }
+
     /// A compact copy of the current level.
     pub fn extract(&self) -> SubMesh {
         let mut local = vec![NONE; self.vf.len()];
@@ -393,6 +436,37 @@ mod tests {
         for v in 0..n as u32 {
             assert_eq!(pm.ring(v).len(), pm.faces_of(v).len());
         }
+    }
+
+    #[test]
+    fn unsplit_restores_the_mesh_bit_for_bit() {
+        let (_, tris) = shapes::icosphere(3);
+        let n = 642;
+        let mut pm = ProgressiveMesh::new(n, &tris);
+        while pm.alive_vertices() > 40 {
+            let (v, u) = pm.any_collapse().expect("a collapsible edge");
+            pm.collapse(v, u);
+        }
+        // Splits one at a time: each undone and redone.
+        while let Some(&next) = pm.collapses().last() {
+            let before = pm.clone();
+            let saved: Vec<u32> = pm.faces_of(next.kept).to_vec();
+            let c = pm.split().unwrap();
+            assert_eq!(c, next);
+            pm.unsplit(&c, &saved);
+            assert_eq!(pm.tris, before.tris);
+            assert_eq!(pm.vf, before.vf);
+            assert_eq!(pm.relinked, before.relinked);
+            assert_eq!(pm.collapses, before.collapses);
+            assert_eq!(pm.face_alive, before.face_alive);
+            assert_eq!(pm.vertex_alive, before.vertex_alive);
+            assert_eq!(
+                (pm.alive_vertices, pm.alive_faces),
+                (before.alive_vertices, before.alive_faces)
+            );
+            pm.split();
+        }
+        assert_eq!(pm.tris, tris);
     }
 }
 

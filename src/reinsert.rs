@@ -54,6 +54,17 @@
 //!    [`crate::optimize::energy`]) resists the stretch that spreading a tube
 //!    needs.
 //!
+//! # Splits in parallel
+//! On more than one thread, consecutive splits of the history whose
+//! `kept` vertices are at least 4 edges apart (none writes a position
+//! that another reads) are made together and placed in parallel, each on
+//! an overlay of the positions the batch started from, and the overlays
+//! applied in the history's order (module `batch`): the map is the one the
+//! splits give one by one, bit for bit, for any number of threads. The
+//! next batch is admitted while one is placed; a split that needs the
+//! whole layout (the Möbius magnification, the re-embedding) is finished
+//! on its own, after the later splits of its batch are undone.
+//!
 //! # Optimization
 //! After each split, `kept` and `removed` move toward their mean-value
 //! targets (guarded line searches; `neighbours` of `removed`'s ring can
@@ -86,6 +97,8 @@
 //! optimizer) is off by default: the energy's barrier keeps needles away,
 //! and re-embedding took most of the time on homer.
 
+use std::ops::Index;
+
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -99,6 +112,9 @@ use crate::options::BALANCED_AREA_WEIGHT;
 use crate::predicates::orient_origin;
 use crate::progress::{Progress, Stage};
 use crate::progressive::{Collapse, ProgressiveMesh, SubMesh};
+
+mod batch;
+use batch::{Admission, Overlay, Positions, Saved, Task};
 
 /// Options of [`reinsert_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -163,6 +179,15 @@ pub struct ReinsertOptions {
     pub needle_fraction: f64,
     pub max_reembeds: u32,
     pub reembed_budget: f64,
+    /// Whether consecutive splits whose 2-rings are disjoint are placed in
+    /// parallel when there is more than one thread (module `batch`): the same
+    /// map, bit for bit, either way.
+    pub parallel_splits: bool,
+    /// Tests only: the local placement of every split whose `removed` is a
+    /// multiple of this fails (0: none), so that the whole-layout attempts
+    /// and the undoing of a batch's later splits run.
+    #[cfg(test)]
+    pub fail_local_every: u32,
 }
 
 impl Default for ReinsertOptions {
@@ -193,6 +218,9 @@ impl Default for ReinsertOptions {
             needle_fraction: 0.002,
             max_reembeds: 0,
             reembed_budget: 0.5,
+            parallel_splits: true,
+            #[cfg(test)]
+            fail_local_every: 0,
         }
     }
 }
@@ -326,6 +354,9 @@ pub struct ReinsertStats {
     pub levels: u64,
     /// Smallest `eps` (a distance on the unit sphere) that the construction needed.
     pub min_eps: f64,
+    /// Splits of a parallel batch undone and made again because an earlier
+    /// split of the batch needed the whole layout (0 on one thread).
+    pub undone: u64,
 }
 
 /// Replays every collapse of `pm` in reverse. On entry `sphere` holds a valid
@@ -352,12 +383,21 @@ const NO_SKIP: [u32; 2] = [u32::MAX; 2];
 /// Re-embedded vertices that do not count against `reembed_budget` (small meshes are cheap).
 const REEMBED_FREE: u64 = 50_000;
 
-/// Reusable buffers and per-vertex state.
+/// The buffers of one split's placement and local moves.
 #[derive(Default)]
-struct Work {
+struct Scratch {
     opp: Vec<(u32, u32)>,
     coarse: Vec<(u32, u32)>,
     nb: Vec<u32>,
+}
+
+/// Splits a batch takes at most (module `batch`).
+const MAX_BATCH: usize = 512;
+
+/// Reusable buffers and per-vertex state.
+#[derive(Default)]
+struct Work {
+    scratch: Scratch,
     moved: Vec<DVec3>,
     /// Input area each vertex stands for (its cluster; see [`clusters`]).
     cluster: Vec<f64>,
@@ -467,106 +507,137 @@ pub fn reinsert_with(
     };
     let min_angle = opts.level_min_angle_deg.to_radians().clamp(1e-6, 1.0);
     progress.report(Stage::Reinsert, 0.0)?;
-    while let Some(c) = pm.split() {
-        let (r, k) = (c.removed, c.kept);
-        work.slot[r as usize] = work.alive.len() as u32;
-        work.alive.push(r);
-        // kept gives back what removed brought into its cluster.
-        let (ka, ks) = snapshot[pm.collapses().len()];
-        work.cluster[k as usize] = ka;
-        sum[k as usize] = ks;
-        if opts.centroids {
-            rep[k as usize] = centroid(ka, ks, k as usize);
-        }
-        let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
-        stats.splits += 1;
-        if stats.splits % 8192 == 0 {
-            progress.report(Stage::Reinsert, stats.splits as f64 / total as f64)?;
-        }
-        let label = |mut e: crate::error::Error, splits: u64| {
-            e.message = format!(
-                "vertex split {splits} of {total} (vertex {r} out of vertex {k}): {}",
-                e.message
-            );
-            e
-        };
-        if let Err(e) = place(
-            pm, sphere, shape, &c, opts, blend, &mut work, &mut stats, threads,
-        ) {
-            // Last resort: undo the split, lay the whole level out afresh
-            // (its own shortest-edge hierarchy down to a tetrahedron, then
-            // this reinsertion), split again and retry.
-            if !opts.reembed {
-                return Err(label(e, stats.splits));
-            }
-            pm.collapse(r, k);
-            if !reembed(pm, sphere, shape, opts, threads) {
-                return Err(label(e, stats.splits));
-            }
-            stats.reembeds += 1;
-            stats.reembedded += pm.alive_vertices() as u64;
-            let c2 = pm.split().expect("the collapse just made");
-            place(
-                pm, sphere, shape, &c2, opts, blend, &mut work, &mut stats, threads,
-            )
-            .map_err(|e| label(e, stats.splits))?;
-        }
-        macro_rules! mv {
-            ($v:expr) => {
-                stats.moves += optimize(pm, sphere, shape, $v, opts, blend, &mut work) as u64
-            };
-        }
-        if opts.move_kept {
-            mv!(k);
-        }
-        for _ in 0..opts.local_rounds {
-            mv!(r);
-            mv!(k);
-        }
-        if opts.neighbours > 0 {
-            work.nb.clear();
-            for &f in pm.faces_of(r) {
-                let (a, _) = ProgressiveMesh::opposite_edge(pm.tri(f), r);
-                if a != k && work.nb.len() < opts.neighbours as usize {
-                    work.nb.push(a);
+    // One split at a time on one thread; on more, batches of consecutive
+    // splits that do not see each other, placed in parallel (the same map,
+    // bit for bit: see `batch`).
+    let single = !(opts.parallel_splits && threads.count() > 1);
+    let mut admission = Admission::new(n);
+    let mut tasks: Vec<Task> = Vec::new();
+    // How many of the next splits the next batch takes, when they were
+    // admitted while the last batch was placed.
+    let mut pending: Option<usize> = None;
+    // The loop runs on the pool (each batch then starts without waking the
+    // calling thread), and comes back to it to report progress.
+    let mut report = false;
+    loop {
+        let finished = threads.run(|| -> Result<bool> {
+            loop {
+                // The batch: the admitted splits, or as many as are admitted now.
+                tasks.clear();
+                let limit = batch_limit(work.alive.len(), stats.splits, next_level, opts, single);
+                if let Some(count) = pending.take() {
+                    for _ in 0..count {
+                        tasks.push(split_next(
+                            pm, &mut work, &mut sum, &mut rep, &snapshot, reference, opts,
+                        ));
+                    }
+                } else {
+                    admission.begin();
+                    while tasks.len() < limit {
+                        match pm.collapses().last() {
+                            Some(next) if admission.admits(pm, next, single) => {}
+                            _ => break,
+                        }
+                        tasks.push(split_next(
+                            pm, &mut work, &mut sum, &mut rep, &snapshot, reference, opts,
+                        ));
+                    }
+                }
+                if tasks.is_empty() {
+                    return Ok(true);
+                }
+                let level_due = opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level;
+                let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+                // Each split placed within its neighbourhood and moved (the
+                // first that could not be is finished below, the later ones
+                // undone); the next batch admitted meanwhile.
+                let failed = if single {
+                    place_in_turn(
+                        pm,
+                        sphere,
+                        shape,
+                        &mut tasks,
+                        opts,
+                        blend,
+                        &mut work.scratch,
+                    )
+                } else {
+                    let next_limit = batch_limit(
+                        work.alive.len(),
+                        stats.splits + tasks.len() as u64,
+                        if level_due {
+                            grow(work.alive.len())
+                        } else {
+                            next_level
+                        },
+                        opts,
+                        single,
+                    );
+                    let (failed, admitted) = place_together(
+                        pm,
+                        sphere,
+                        shape,
+                        &mut tasks,
+                        opts,
+                        blend,
+                        &mut admission,
+                        next_limit,
+                    );
+                    if failed.is_none() {
+                        pending = Some(admitted);
+                    }
+                    failed
+                };
+                let kept = failed.map_or(tasks.len(), |j| j + 1);
+                for t in tasks[kept..].iter().rev() {
+                    undo_split(pm, &mut work, &mut sum, &mut rep, opts, t);
+                }
+                stats.undone += (tasks.len() - kept) as u64;
+                for t in &tasks[..kept] {
+                    stats.merge(&t.stats);
+                    stats.splits += 1;
+                }
+                if let Some(j) = failed {
+                    let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+                    finish_split(
+                        pm,
+                        sphere,
+                        shape,
+                        &tasks[j].c,
+                        opts,
+                        blend,
+                        &mut work,
+                        &mut stats,
+                        total,
+                        threads,
+                    )?;
+                }
+                debug_assert!(tasks[..kept].iter().all(|t| {
+                    star_valid(pm, sphere, t.c.removed) && star_valid(pm, sphere, t.c.kept)
+                }));
+                if opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level {
+                    let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+                    let w = if work.alive.len() < opts.coarse_below {
+                        coarse_weights
+                    } else {
+                        weights
+                    };
+                    optimize_current_level(
+                        pm, sphere, shape, opts, w, min_angle, &mut work, &mut stats, threads,
+                    );
+                    next_level = grow(work.alive.len());
+                }
+                if stats.splits % PROGRESS_EVERY == 0 {
+                    report = true;
+                    return Ok(false);
                 }
             }
-            work.nb.sort_unstable();
-            let nb = std::mem::take(&mut work.nb);
-            for &u in &nb {
-                mv!(u);
-            }
-            work.nb = nb;
-            if opts.local_rounds > 0 {
-                mv!(r);
-            }
+        })?;
+        if std::mem::take(&mut report) {
+            progress.report(Stage::Reinsert, stats.splits as f64 / total as f64)?;
         }
-        debug_assert!(star_valid(pm, sphere, r) && star_valid(pm, sphere, k));
-        if opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level {
-            // The level's faces first (the centring and the re-embedding
-            // move vertices only): the centring then visits them alone.
-            let sub = pm.extract();
-            if opts.mobius {
-                stats.centrings += mobius_center(pm, &sub.faces, sphere, &mut work, threads) as u64;
-            }
-            renew(pm, sphere, shape, opts, &work, &mut stats, threads);
-            stats.levels += 1;
-            let refs = level_refs(
-                pm,
-                &sub,
-                shape,
-                &mut work,
-                min_angle,
-                opts.term_weights,
-                threads,
-            );
-            let w = if work.alive.len() < opts.coarse_below {
-                coarse_weights
-            } else {
-                weights
-            };
-            stats.moves += optimize_level(&sub, sphere, &refs, w, opts, threads);
-            next_level = grow(work.alive.len());
+        if finished {
+            break;
         }
     }
     if opts.mobius && stats.splits > 0 {
@@ -580,6 +651,228 @@ pub fn reinsert_with(
     }
     progress.report(Stage::Reinsert, 1.0)?;
     Ok(stats)
+}
+
+/// Splits between two progress reports of step 5.
+const PROGRESS_EVERY: u64 = 8192;
+
+/// The most splits the next batch may take, with `alive` vertices alive
+/// and `splits` made: it ends at the split that completes a level
+/// (`next_level` alive vertices) and at the next multiple of
+/// [`PROGRESS_EVERY`] splits, and takes one split when `single`.
+fn batch_limit(
+    alive: usize,
+    splits: u64,
+    next_level: f64,
+    opts: &ReinsertOptions,
+    single: bool,
+) -> usize {
+    if single {
+        return 1;
+    }
+    let to_report = (PROGRESS_EVERY - splits % PROGRESS_EVERY) as usize;
+    let to_level = if opts.level_sweeps > 0 {
+        ((next_level - alive as f64).ceil() as usize).max(1)
+    } else {
+        usize::MAX
+    };
+    MAX_BATCH.min(to_report).min(to_level)
+}
+
+/// Makes the next split of the history and the reinsertion's bookkeeping
+/// of it: `removed` alive (`work.alive`, `work.slot`), `kept`'s cluster
+/// given back what `removed` brought into it (`work.cluster`, `sum`, and
+/// the centroid `rep`). What it overwrote is saved in the task.
+fn split_next(
+    pm: &mut ProgressiveMesh,
+    work: &mut Work,
+    sum: &mut [DVec3],
+    rep: &mut [DVec3],
+    snapshot: &[(f64, DVec3)],
+    reference: &[DVec3],
+    opts: &ReinsertOptions,
+) -> Task {
+    let next = *pm.collapses().last().expect("a split is left");
+    let kept_faces = pm.faces_of(next.kept).into();
+    let c = pm.split().expect("a split is left");
+    let (r, k) = (c.removed as usize, c.kept as usize);
+    let saved = Saved {
+        slot: work.slot[r],
+        cluster: work.cluster[k],
+        sum: sum[k],
+        rep: if opts.centroids { rep[k] } else { DVec3::ZERO },
+    };
+    work.slot[r] = work.alive.len() as u32;
+    work.alive.push(c.removed);
+    let (ka, ks) = snapshot[pm.collapses().len()];
+    work.cluster[k] = ka;
+    sum[k] = ks;
+    if opts.centroids {
+        rep[k] = if ka > 0.0 { ks / ka } else { reference[k] };
+    }
+    Task {
+        c,
+        kept_faces,
+        saved,
+        placed: false,
+        writes: Default::default(),
+        stats: ReinsertStats::empty(),
+    }
+}
+
+/// Undoes [`split_next`] (the last split made).
+fn undo_split(
+    pm: &mut ProgressiveMesh,
+    work: &mut Work,
+    sum: &mut [DVec3],
+    rep: &mut [DVec3],
+    opts: &ReinsertOptions,
+    t: &Task,
+) {
+    let (r, k) = (t.c.removed as usize, t.c.kept as usize);
+    pm.unsplit(&t.c, &t.kept_faces);
+    work.alive.pop();
+    work.slot[r] = t.saved.slot;
+    work.cluster[k] = t.saved.cluster;
+    sum[k] = t.saved.sum;
+    if opts.centroids {
+        rep[k] = t.saved.rep;
+    }
+}
+
+/// The splits of a batch placed and moved one after the other on the
+/// sphere ([`split_task`]), up to the first that could not be placed
+/// within its neighbourhood (returned).
+fn place_in_turn(
+    pm: &ProgressiveMesh,
+    sphere: &mut [DVec3],
+    shape: &[DVec3],
+    tasks: &mut [Task],
+    opts: &ReinsertOptions,
+    blend: f64,
+    scratch: &mut Scratch,
+) -> Option<usize> {
+    for (i, t) in tasks.iter_mut().enumerate() {
+        t.placed = split_task(pm, sphere, shape, &t.c, opts, blend, scratch, &mut t.stats);
+        if !t.placed {
+            return Some(i);
+        }
+    }
+    None
+}
+
+/// The splits of a batch placed and moved in parallel, each on an
+/// [`Overlay`] of `sphere`, whose writes are then applied in the
+/// history's order up to the first split that could not be placed within
+/// its neighbourhood (returned, with the overlays after it dropped);
+/// meanwhile the next batch is admitted (at most `next_limit` splits:
+/// the count is returned).
+#[allow(clippy::too_many_arguments)]
+fn place_together(
+    pm: &ProgressiveMesh,
+    sphere: &mut [DVec3],
+    shape: &[DVec3],
+    tasks: &mut [Task],
+    opts: &ReinsertOptions,
+    blend: f64,
+    admission: &mut Admission,
+    next_limit: usize,
+) -> (Option<usize>, usize) {
+    let base: &[DVec3] = sphere;
+    let ((), admitted) = rayon::join(
+        || {
+            tasks
+                .par_iter_mut()
+                .for_each_init(Scratch::default, |scratch, t| {
+                    let mut ov = Overlay::new(base);
+                    t.placed =
+                        split_task(pm, &mut ov, shape, &t.c, opts, blend, scratch, &mut t.stats);
+                    t.writes = ov.writes;
+                })
+        },
+        || admission.admit_next(pm, next_limit),
+    );
+    let failed = tasks.iter().position(|t| !t.placed);
+    let applied = failed.map_or(tasks.len(), |j| j + 1);
+    for t in &tasks[..applied] {
+        for &(v, p) in &t.writes {
+            sphere[v as usize] = p;
+        }
+    }
+    (failed, admitted)
+}
+
+/// The split `c`, which could not be placed within its neighbourhood,
+/// finished on its own: the placement's attempts that move the whole
+/// layout ([`place_global`]), as the last resort the level laid out
+/// afresh ([`reembed`]) and the split placed again, then its local moves.
+#[allow(clippy::too_many_arguments)]
+fn finish_split(
+    pm: &mut ProgressiveMesh,
+    sphere: &mut [DVec3],
+    shape: &[DVec3],
+    c: &Collapse,
+    opts: &ReinsertOptions,
+    blend: f64,
+    work: &mut Work,
+    stats: &mut ReinsertStats,
+    total: usize,
+    threads: &Threads,
+) -> Result<()> {
+    let (r, k) = (c.removed, c.kept);
+    let label = |mut e: crate::error::Error, splits: u64| {
+        e.message = format!(
+            "vertex split {splits} of {total} (vertex {r} out of vertex {k}): {}",
+            e.message
+        );
+        e
+    };
+    if let Err(e) = place_global(pm, sphere, shape, c, opts, blend, work, stats, threads) {
+        // Last resort: undo the split, lay the whole level out afresh (its
+        // own shortest-edge hierarchy down to a tetrahedron, then this
+        // reinsertion), split again and retry.
+        if !opts.reembed {
+            return Err(label(e, stats.splits));
+        }
+        pm.collapse(r, k);
+        if !reembed(pm, sphere, shape, opts, threads) {
+            return Err(label(e, stats.splits));
+        }
+        stats.reembeds += 1;
+        stats.reembedded += pm.alive_vertices() as u64;
+        let c2 = pm.split().expect("the collapse just made");
+        place(pm, sphere, shape, &c2, opts, blend, work, stats, threads)
+            .map_err(|e| label(e, stats.splits))?;
+    }
+    local_moves(pm, sphere, shape, c, opts, blend, &mut work.scratch, stats);
+    Ok(())
+}
+
+/// The optimizer on the current level, each time it has grown by the
+/// level ratio: after a Möbius centring and (if it has many needles) a
+/// fresh layout, [`optimize_level`] with the level's references.
+#[allow(clippy::too_many_arguments)]
+fn optimize_current_level(
+    pm: &ProgressiveMesh,
+    sphere: &mut [DVec3],
+    shape: &[DVec3],
+    opts: &ReinsertOptions,
+    w: Weights,
+    min_angle: f64,
+    work: &mut Work,
+    stats: &mut ReinsertStats,
+    threads: &Threads,
+) {
+    // The level's faces first (the centring and the re-embedding move
+    // vertices only): the centring then visits them alone.
+    let sub = pm.extract();
+    if opts.mobius {
+        stats.centrings += mobius_center(pm, &sub.faces, sphere, work, threads) as u64;
+    }
+    renew(pm, sphere, shape, opts, work, stats, threads);
+    stats.levels += 1;
+    let refs = level_refs(pm, &sub, shape, work, min_angle, opts.term_weights, threads);
+    stats.moves += optimize_level(&sub, sphere, &refs, w, opts, threads);
 }
 
 /// Runs the optimizer on the current level of `pm`: `opts.level_sweeps`
@@ -790,11 +1083,11 @@ fn gather(pm: &ProgressiveMesh, v: u32, skip: [u32; 2], out: &mut Vec<(u32, u32)
 /// The shape-aware target of vertex `v` (at `p` on the sphere) with fan
 /// faces `opp`: 3D mean-value weights of `shape`, blended with the
 /// area-equalizing target (fan areas proportional to the 3D areas).
-fn target(
+fn target<S: Index<usize, Output = DVec3> + ?Sized>(
     v: u32,
     p: DVec3,
     opp: &[(u32, u32)],
-    sphere: &[DVec3],
+    sphere: &S,
     shape: &[DVec3],
     blend: f64,
 ) -> Option<DVec3> {
@@ -829,14 +1122,14 @@ fn target(
 }
 
 /// One guarded move of `v` toward its target. Returns whether it moved.
-fn optimize(
+fn optimize<S: Positions + ?Sized>(
     pm: &ProgressiveMesh,
-    sphere: &mut [DVec3],
+    sphere: &mut S,
     shape: &[DVec3],
     v: u32,
     opts: &ReinsertOptions,
     blend: f64,
-    work: &mut Work,
+    work: &mut Scratch,
 ) -> bool {
     gather(pm, v, NO_SKIP, &mut work.opp);
     let p = sphere[v as usize];
@@ -844,9 +1137,10 @@ fn optimize(
         return false;
     };
     let opp = &work.opp;
-    match line_search(p, t, opts.halvings, |q| fan_ok(q, opp, sphere)) {
+    let sp: &S = sphere;
+    match line_search(p, t, opts.halvings, |q| fan_ok(q, opp, sp)) {
         Move::Accepted(q) => {
-            sphere[v as usize] = q;
+            sphere.set(v as usize, q);
             true
         }
         _ => false,
@@ -1165,7 +1459,77 @@ fn bisector(pk: DVec3, sr: DVec3, sl: DVec3) -> Option<DVec3> {
     unit(h.cos() * rh + h.sin() * pk.cross(rh))
 }
 
-/// Places the split `c` (see the module notes).
+/// One split of a batch (module `batch`): its placement within its
+/// neighbourhood ([`place_local`]), then the local moves after it.
+/// Returns false, with the moves not made, when the placement needs the
+/// attempts that move the whole layout ([`place_global`]).
+#[allow(clippy::too_many_arguments)]
+fn split_task<S: Positions + ?Sized>(
+    pm: &ProgressiveMesh,
+    sphere: &mut S,
+    shape: &[DVec3],
+    c: &Collapse,
+    opts: &ReinsertOptions,
+    blend: f64,
+    work: &mut Scratch,
+    stats: &mut ReinsertStats,
+) -> bool {
+    if !place_local(pm, sphere, shape, c, opts, blend, work, stats) {
+        return false;
+    }
+    local_moves(pm, sphere, shape, c, opts, blend, work, stats);
+    true
+}
+
+/// The guarded moves after a split: `kept`, then `local_rounds` rounds of
+/// `removed` and `kept`, then up to `neighbours` ring neighbours of
+/// `removed` and `removed` again.
+#[allow(clippy::too_many_arguments)]
+fn local_moves<S: Positions + ?Sized>(
+    pm: &ProgressiveMesh,
+    sphere: &mut S,
+    shape: &[DVec3],
+    c: &Collapse,
+    opts: &ReinsertOptions,
+    blend: f64,
+    work: &mut Scratch,
+    stats: &mut ReinsertStats,
+) {
+    let (r, k) = (c.removed, c.kept);
+    macro_rules! mv {
+        ($v:expr) => {
+            stats.moves += optimize(pm, sphere, shape, $v, opts, blend, work) as u64
+        };
+    }
+    if opts.move_kept {
+        mv!(k);
+    }
+    for _ in 0..opts.local_rounds {
+        mv!(r);
+        mv!(k);
+    }
+    if opts.neighbours > 0 {
+        work.nb.clear();
+        for &f in pm.faces_of(r) {
+            let (a, _) = ProgressiveMesh::opposite_edge(pm.tri(f), r);
+            if a != k && work.nb.len() < opts.neighbours as usize {
+                work.nb.push(a);
+            }
+        }
+        work.nb.sort_unstable();
+        let nb = std::mem::take(&mut work.nb);
+        for &u in &nb {
+            mv!(u);
+        }
+        work.nb = nb;
+        if opts.local_rounds > 0 {
+            mv!(r);
+        }
+    }
+}
+
+/// Places the split `c` (see the module notes): [`place_local`], then
+/// [`place_global`].
 #[allow(clippy::too_many_arguments)]
 fn place(
     pm: &ProgressiveMesh,
@@ -1178,55 +1542,74 @@ fn place(
     stats: &mut ReinsertStats,
     threads: &Threads,
 ) -> Result<()> {
-    let (r, k) = (c.removed as usize, c.kept as usize);
-    for attempt in 0..7u32 {
-        if attempt >= 4 {
-            sphere[r] = sphere[k];
-            let t = [0.9, 0.99, 0.999][(attempt - 4) as usize];
-            let faces = alive_faces(pm);
-            if mobius_apply(pm, &faces, sphere, work, t * sphere[k], c.dead, 0, threads) {
-                stats.zooms += 1;
-            }
-        } else if attempt > 0 {
+    if place_local(pm, sphere, shape, c, opts, blend, &mut work.scratch, stats) {
+        return Ok(());
+    }
+    place_global(pm, sphere, shape, c, opts, blend, work, stats, threads)
+}
+
+/// The attempts at placing the split `c` that move only `kept`, `removed`
+/// and `kept`'s ring: the constructions of [`try_place`], then again after
+/// each of the three rescues ([`rescue`]). Returns whether one succeeded.
+#[allow(clippy::too_many_arguments)]
+fn place_local<S: Positions + ?Sized>(
+    pm: &ProgressiveMesh,
+    sphere: &mut S,
+    shape: &[DVec3],
+    c: &Collapse,
+    opts: &ReinsertOptions,
+    blend: f64,
+    work: &mut Scratch,
+    stats: &mut ReinsertStats,
+) -> bool {
+    #[cfg(test)]
+    if opts.fail_local_every > 0 && c.removed % opts.fail_local_every == 0 {
+        return false;
+    }
+    for attempt in 0..4u32 {
+        if attempt > 0 {
             rescue(pm, sphere, shape, c, attempt, work);
         }
-        let pk = sphere[k];
-        sphere[r] = pk;
-        let rescued = (attempt > 0) as u64;
-        if opts.pair {
-            if let Some((xk, xr)) = pair_place(pm, sphere, c, work) {
-                sphere[k] = xk;
-                sphere[r] = xr;
-                stats.pair += 1;
-                stats.rescued += rescued;
-                return Ok(());
-            }
+        if try_place(pm, sphere, shape, c, opts, blend, work, stats, attempt > 0) {
+            return true;
         }
-        gather(pm, c.removed, NO_SKIP, &mut work.opp);
-        let goal = target(c.removed, pk, &work.opp, sphere, shape, blend);
-        if opts.target_first {
-            if let Some(t) = goal {
-                if fan_ok(t, &work.opp, sphere) {
-                    sphere[r] = t;
-                    stats.direct += 1;
-                    stats.rescued += rescued;
-                    return Ok(());
-                }
-            }
+    }
+    false
+}
+
+/// The attempts after [`place_local`]'s: the whole layout magnified
+/// around `kept` (Möbius, three strengths), the constructions of
+/// [`try_place`] after each.
+#[allow(clippy::too_many_arguments)]
+fn place_global(
+    pm: &ProgressiveMesh,
+    sphere: &mut [DVec3],
+    shape: &[DVec3],
+    c: &Collapse,
+    opts: &ReinsertOptions,
+    blend: f64,
+    work: &mut Work,
+    stats: &mut ReinsertStats,
+    threads: &Threads,
+) -> Result<()> {
+    let (r, k) = (c.removed as usize, c.kept as usize);
+    for t in [0.9, 0.99, 0.999] {
+        sphere[r] = sphere[k];
+        let faces = alive_faces(pm);
+        if mobius_apply(pm, &faces, sphere, work, t * sphere[k], c.dead, 0, threads) {
+            stats.zooms += 1;
         }
-        if let Some((q, eps)) = eps_place(pk, c, &work.opp, sphere, opts.eps_halvings) {
-            stats.eps += 1;
-            stats.rescued += rescued;
-            stats.min_eps = stats.min_eps.min(eps);
-            sphere[r] = q;
-            if let Some(t) = goal {
-                let opp = &work.opp;
-                if let Move::Accepted(q2) =
-                    line_search(q, t, opts.halvings, |x| fan_ok(x, opp, sphere))
-                {
-                    sphere[r] = q2;
-                }
-            }
+        if try_place(
+            pm,
+            sphere,
+            shape,
+            c,
+            opts,
+            blend,
+            &mut work.scratch,
+            stats,
+            true,
+        ) {
             return Ok(());
         }
     }
@@ -1237,6 +1620,65 @@ fn place(
     )
 }
 
+/// One try at placing the split `c` from `removed` coincident with
+/// `kept`: both ends at once ([`pair_place`]), `removed` at its target,
+/// or the `eps` construction ([`eps_place`]) followed by a guarded move
+/// toward the target. `rescued`: the try follows a rescue (counted in the
+/// stats). Returns whether it placed the split.
+#[allow(clippy::too_many_arguments)]
+fn try_place<S: Positions + ?Sized>(
+    pm: &ProgressiveMesh,
+    sphere: &mut S,
+    shape: &[DVec3],
+    c: &Collapse,
+    opts: &ReinsertOptions,
+    blend: f64,
+    work: &mut Scratch,
+    stats: &mut ReinsertStats,
+    rescued: bool,
+) -> bool {
+    let (r, k) = (c.removed as usize, c.kept as usize);
+    let pk = sphere[k];
+    sphere.set(r, pk);
+    let rescued = rescued as u64;
+    if opts.pair {
+        if let Some((xk, xr)) = pair_place(pm, sphere, c, work) {
+            sphere.set(k, xk);
+            sphere.set(r, xr);
+            stats.pair += 1;
+            stats.rescued += rescued;
+            return true;
+        }
+    }
+    gather(pm, c.removed, NO_SKIP, &mut work.opp);
+    let goal = target(c.removed, pk, &work.opp, sphere, shape, blend);
+    if opts.target_first {
+        if let Some(t) = goal {
+            if fan_ok(t, &work.opp, sphere) {
+                sphere.set(r, t);
+                stats.direct += 1;
+                stats.rescued += rescued;
+                return true;
+            }
+        }
+    }
+    if let Some((q, eps)) = eps_place(pk, c, &work.opp, sphere, opts.eps_halvings) {
+        stats.eps += 1;
+        stats.rescued += rescued;
+        stats.min_eps = stats.min_eps.min(eps);
+        sphere.set(r, q);
+        if let Some(t) = goal {
+            let opp = &work.opp;
+            let sp: &S = sphere;
+            if let Move::Accepted(q2) = line_search(q, t, opts.halvings, |x| fan_ok(x, opp, sp)) {
+                sphere.set(r, q2);
+            }
+        }
+        return true;
+    }
+    false
+}
+
 /// Both ends of the split at once: `kept` and `removed` as the solution of
 /// the 2-vertex Tutte system `x_v = sum_j x_j / deg(v)` (each end's
 /// neighbours, the other end included, at their sphere positions; in 3D,
@@ -1245,11 +1687,11 @@ fn place(
 /// weights: 3D mean-value weights would put the two ends as close as the
 /// (short) collapsed edge is in 3D, next to a ring that is far on a coarse
 /// level, and start needles. `None` when no try passes.
-fn pair_place(
+fn pair_place<S: Index<usize, Output = DVec3> + ?Sized>(
     pm: &ProgressiveMesh,
-    sphere: &[DVec3],
+    sphere: &S,
     c: &Collapse,
-    work: &mut Work,
+    work: &mut Scratch,
 ) -> Option<(DVec3, DVec3)> {
     let (r, k) = (c.removed, c.kept);
     gather(pm, r, NO_SKIP, &mut work.opp);
@@ -1310,11 +1752,11 @@ fn pair_place(
 
 /// The `eps` construction: `normalize(pk + eps d)` for the bisector `d` (and
 /// the direction toward the centroid of `removed`'s side), halving `eps`.
-fn eps_place(
+fn eps_place<S: Index<usize, Output = DVec3> + ?Sized>(
     pk: DVec3,
     c: &Collapse,
     opp: &[(u32, u32)],
-    sphere: &[DVec3],
+    sphere: &S,
     halvings: u32,
 ) -> Option<(DVec3, f64)> {
     let d1 = bisector(pk, sphere[c.right as usize], sphere[c.left as usize]);
@@ -1371,16 +1813,16 @@ fn eps_place(
 /// into its kernel (attempt 1), then also its ring neighbours toward their
 /// centroids (attempts 2, 3). Only moves that keep every non-vanishing face
 /// positive are made.
-fn rescue(
+fn rescue<S: Positions + ?Sized>(
     pm: &ProgressiveMesh,
-    sphere: &mut [DVec3],
+    sphere: &mut S,
     shape: &[DVec3],
     c: &Collapse,
     attempt: u32,
-    work: &mut Work,
+    work: &mut Scratch,
 ) {
     let (r, k) = (c.removed, c.kept);
-    let coarse_star = |work: &mut Work| {
+    let coarse_star = |work: &mut Scratch| {
         gather(pm, k, c.dead, &mut work.coarse);
         gather(pm, r, c.dead, &mut work.opp);
         work.coarse.extend_from_slice(&work.opp);
@@ -1399,8 +1841,9 @@ fn rescue(
                 continue;
             };
             let opp = &work.opp;
-            if let Move::Accepted(q) = line_search(p, t, 30, |x| fan_ok(x, opp, sphere)) {
-                sphere[u as usize] = q;
+            let sp: &S = sphere;
+            if let Move::Accepted(q) = line_search(p, t, 30, |x| fan_ok(x, opp, sp)) {
+                sphere.set(u as usize, q);
             }
         }
         work.nb = nb;
@@ -1417,9 +1860,10 @@ fn rescue(
         return;
     };
     let coarse = &work.coarse;
-    if let Move::Accepted(q) = line_search(p, t, 30, |x| fan_ok(x, coarse, sphere)) {
-        sphere[k as usize] = q;
-        sphere[r as usize] = q;
+    let sp: &S = sphere;
+    if let Move::Accepted(q) = line_search(p, t, 30, |x| fan_ok(x, coarse, sp)) {
+        sphere.set(k as usize, q);
+        sphere.set(r as usize, q);
     }
 }
 
@@ -1745,6 +2189,62 @@ mod tests {
         let (b, sb) = run(&s, &ReinsertOptions::default());
         assert_eq!(sa, sb);
         assert!(a.iter().zip(&b).all(|(x, y)| x.to_array() == y.to_array()));
+    }
+
+    /// Splits placed in parallel batches give the map of splits placed one
+    /// by one, bit for bit, also when a split of a batch needs the whole
+    /// layout and the later ones are undone (forced here).
+    #[test]
+    fn batches_place_the_splits_as_one_by_one() {
+        let serial = ReinsertOptions {
+            parallel_splits: false,
+            ..ReinsertOptions::default()
+        };
+        let mut undone = 0;
+        for s in [shapes::twisted_starfish(4), shapes::bent_dumbbell(4)] {
+            for fail in [0, 11] {
+                let run_with = |opts: &ReinsertOptions, threads: usize| {
+                    let (mut pm, mut sphere, reference, tris) = hierarchy(&s);
+                    let opts = ReinsertOptions {
+                        fail_local_every: fail,
+                        ..*opts
+                    };
+                    let stats = reinsert_with(
+                        &mut pm,
+                        &mut sphere,
+                        &reference,
+                        &opts,
+                        &Threads::new(threads as u32).unwrap(),
+                        &mut Progress::none(),
+                    )
+                    .unwrap_or_else(|e| panic!("{}: {e}", s.name));
+                    certify(&sphere, &tris).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+                    (sphere, stats)
+                };
+                let (a, sa) = run_with(&serial, 1);
+                assert_eq!(sa.undone, 0);
+                if fail > 0 {
+                    // Every forced split is finished by the whole-layout attempts.
+                    assert!(
+                        sa.rescued >= (sa.splits / fail as u64) / 2,
+                        "{}: {sa:?}",
+                        s.name
+                    );
+                }
+                for threads in [2, 3] {
+                    let (b, mut sb) = run_with(&ReinsertOptions::default(), threads);
+                    undone += sb.undone;
+                    sb.undone = 0;
+                    assert_eq!(sa, sb, "{} fail {fail} threads {threads}", s.name);
+                    assert!(
+                        a.iter().zip(&b).all(|(x, y)| x.to_array() == y.to_array()),
+                        "{} fail {fail} threads {threads}",
+                        s.name
+                    );
+                }
+            }
+        }
+        assert!(undone > 0, "no batch was undone");
     }
 
     #[test]

@@ -21,7 +21,11 @@ pub(crate) fn unit(p: DVec3) -> Option<DVec3> {
 
 /// Every face `(q, a, b)` for the listed opposite edges positive (exact).
 #[inline]
-pub(crate) fn fan_ok(q: DVec3, opp: &[(u32, u32)], sphere: &[DVec3]) -> bool {
+pub(crate) fn fan_ok<S: std::ops::Index<usize, Output = DVec3> + ?Sized>(
+    q: DVec3,
+    opp: &[(u32, u32)],
+    sphere: &S,
+) -> bool {
     opp.iter()
         .all(|&(a, b)| positive(q, sphere[a as usize], sphere[b as usize]))
 }
