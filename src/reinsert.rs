@@ -516,128 +516,123 @@ pub fn reinsert_with(
     // How many of the next splits the next batch takes, when they were
     // admitted while the last batch was placed.
     let mut pending: Option<usize> = None;
-    // The loop runs on the pool (each batch then starts without waking the
-    // calling thread), and comes back to it to report progress.
-    let mut report = false;
+    // The loop runs on the calling thread, each batch's placement on the
+    // pool. (Run on the pool, the loop was a little faster, but the level
+    // structures it allocated there raised the library's peak at 799,506
+    // vertices from 495 MB to 511 and 557 MB in two runs: the worker
+    // threads' own malloc arenas.)
     loop {
-        let finished = threads.run(|| -> Result<bool> {
-            loop {
-                // The batch: the admitted splits, or as many as are admitted now.
-                tasks.clear();
-                let limit = batch_limit(work.alive.len(), stats.splits, next_level, opts, single);
-                if let Some(count) = pending.take() {
-                    for _ in 0..count {
-                        tasks.push(split_next(
-                            pm, &mut work, &mut sum, &mut rep, &snapshot, reference, opts,
-                        ));
-                    }
-                } else {
-                    admission.begin();
-                    while tasks.len() < limit {
-                        match pm.collapses().last() {
-                            Some(next) if admission.admits(pm, next, single) => {}
-                            _ => break,
-                        }
-                        tasks.push(split_next(
-                            pm, &mut work, &mut sum, &mut rep, &snapshot, reference, opts,
-                        ));
-                    }
-                }
-                if tasks.is_empty() {
-                    return Ok(true);
-                }
-                let level_due = opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level;
-                let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
-                // Each split placed within its neighbourhood and moved (the
-                // first that could not be is finished below, the later ones
-                // undone); the next batch admitted meanwhile.
-                let failed = if single {
-                    place_in_turn(
-                        pm,
-                        sphere,
-                        shape,
-                        &mut tasks,
-                        opts,
-                        blend,
-                        &mut work.scratch,
-                    )
-                } else {
-                    let next_limit = batch_limit(
-                        work.alive.len(),
-                        stats.splits + tasks.len() as u64,
-                        if level_due {
-                            grow(work.alive.len())
-                        } else {
-                            next_level
-                        },
-                        opts,
-                        single,
-                    );
-                    let (failed, admitted) = place_together(
-                        pm,
-                        sphere,
-                        shape,
-                        &mut tasks,
-                        opts,
-                        blend,
-                        &mut admission,
-                        next_limit,
-                    );
-                    if failed.is_none() {
-                        pending = Some(admitted);
-                    }
-                    failed
-                };
-                let kept = failed.map_or(tasks.len(), |j| j + 1);
-                for t in tasks[kept..].iter().rev() {
-                    undo_split(pm, &mut work, &mut sum, &mut rep, opts, t);
-                }
-                stats.undone += (tasks.len() - kept) as u64;
-                for t in &tasks[..kept] {
-                    stats.merge(&t.stats);
-                    stats.splits += 1;
-                }
-                if let Some(j) = failed {
-                    let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
-                    finish_split(
-                        pm,
-                        sphere,
-                        shape,
-                        &tasks[j].c,
-                        opts,
-                        blend,
-                        &mut work,
-                        &mut stats,
-                        total,
-                        threads,
-                    )?;
-                }
-                debug_assert!(tasks[..kept].iter().all(|t| {
-                    star_valid(pm, sphere, t.c.removed) && star_valid(pm, sphere, t.c.kept)
-                }));
-                if opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level {
-                    let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
-                    let w = if work.alive.len() < opts.coarse_below {
-                        coarse_weights
-                    } else {
-                        weights
-                    };
-                    optimize_current_level(
-                        pm, sphere, shape, opts, w, min_angle, &mut work, &mut stats, threads,
-                    );
-                    next_level = grow(work.alive.len());
-                }
-                if stats.splits % PROGRESS_EVERY == 0 {
-                    report = true;
-                    return Ok(false);
-                }
+        // The batch: the admitted splits, or as many as are admitted now.
+        tasks.clear();
+        let limit = batch_limit(work.alive.len(), stats.splits, next_level, opts, single);
+        if let Some(count) = pending.take() {
+            for _ in 0..count {
+                tasks.push(split_next(
+                    pm, &mut work, &mut sum, &mut rep, &snapshot, reference, opts,
+                ));
             }
-        })?;
-        if std::mem::take(&mut report) {
-            progress.report(Stage::Reinsert, stats.splits as f64 / total as f64)?;
+        } else {
+            admission.begin();
+            while tasks.len() < limit {
+                match pm.collapses().last() {
+                    Some(next) if admission.admits(pm, next, single) => {}
+                    _ => break,
+                }
+                tasks.push(split_next(
+                    pm, &mut work, &mut sum, &mut rep, &snapshot, reference, opts,
+                ));
+            }
         }
-        if finished {
+        if tasks.is_empty() {
             break;
+        }
+        let level_due = opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level;
+        let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+        // Each split placed within its neighbourhood and moved (the
+        // first that could not be is finished below, the later ones
+        // undone); the next batch admitted meanwhile.
+        let failed = if single {
+            place_in_turn(
+                pm,
+                sphere,
+                shape,
+                &mut tasks,
+                opts,
+                blend,
+                &mut work.scratch,
+            )
+        } else {
+            let next_limit = batch_limit(
+                work.alive.len(),
+                stats.splits + tasks.len() as u64,
+                if level_due {
+                    grow(work.alive.len())
+                } else {
+                    next_level
+                },
+                opts,
+                single,
+            );
+            let (failed, admitted) = threads.run(|| {
+                place_together(
+                    pm,
+                    sphere,
+                    shape,
+                    &mut tasks,
+                    opts,
+                    blend,
+                    &mut admission,
+                    next_limit,
+                )
+            });
+            if failed.is_none() {
+                pending = Some(admitted);
+            }
+            failed
+        };
+        let kept = failed.map_or(tasks.len(), |j| j + 1);
+        for t in tasks[kept..].iter().rev() {
+            undo_split(pm, &mut work, &mut sum, &mut rep, opts, t);
+        }
+        stats.undone += (tasks.len() - kept) as u64;
+        for t in &tasks[..kept] {
+            stats.merge(&t.stats);
+            stats.splits += 1;
+        }
+        if let Some(j) = failed {
+            let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+            finish_split(
+                pm,
+                sphere,
+                shape,
+                &tasks[j].c,
+                opts,
+                blend,
+                &mut work,
+                &mut stats,
+                total,
+                threads,
+            )?;
+        }
+        debug_assert!(
+            tasks[..kept].iter().all(|t| {
+                star_valid(pm, sphere, t.c.removed) && star_valid(pm, sphere, t.c.kept)
+            })
+        );
+        if opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level {
+            let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+            let w = if work.alive.len() < opts.coarse_below {
+                coarse_weights
+            } else {
+                weights
+            };
+            optimize_current_level(
+                pm, sphere, shape, opts, w, min_angle, &mut work, &mut stats, threads,
+            );
+            next_level = grow(work.alive.len());
+        }
+        if stats.splits % PROGRESS_EVERY == 0 {
+            progress.report(Stage::Reinsert, stats.splits as f64 / total as f64)?;
         }
     }
     if opts.mobius && stats.splits > 0 {
