@@ -188,6 +188,10 @@ pub struct ReinsertOptions {
     /// and the undoing of a batch's later splits run.
     #[cfg(test)]
     pub fail_local_every: u32,
+    /// Tests only: batches however short they are (no stretch of splits
+    /// one by one, `MIN_MEAN_BATCH`).
+    #[cfg(test)]
+    pub always_batch: bool,
 }
 
 impl Default for ReinsertOptions {
@@ -221,6 +225,8 @@ impl Default for ReinsertOptions {
             parallel_splits: true,
             #[cfg(test)]
             fail_local_every: 0,
+            #[cfg(test)]
+            always_batch: false,
         }
     }
 }
@@ -394,6 +400,15 @@ struct Scratch {
 /// Splits a batch takes at most (module `batch`).
 const MAX_BATCH: usize = 512;
 
+/// Below this mean length of the batches, the splits go one by one for
+/// `SERIAL_STRETCH` splits. Measured: the 3,198,018-vertex refinement of
+/// nefertiti (its flat, evenly subdivided regions make many collapses of
+/// equal cost, taken in a row, next to each other) had batches of 3.1
+/// splits on average, and its step 5 took 48.0 s against 39.3 s for splits
+/// one by one; the 799,506-vertex one had 63 and nefertiti 19.
+const MIN_MEAN_BATCH: f64 = 8.0;
+const SERIAL_STRETCH: u64 = 4096;
+
 /// Reusable buffers and per-vertex state.
 #[derive(Default)]
 struct Work {
@@ -510,8 +525,16 @@ pub fn reinsert_with(
     // One split at a time on one thread; on more, batches of consecutive
     // splits that do not see each other, placed in parallel (the same map,
     // bit for bit: see `batch`).
-    let single = !(opts.parallel_splits && threads.count() > 1);
-    let mut admission = Admission::new(n);
+    let parallel = opts.parallel_splits && threads.count() > 1;
+    // Batches pay only when they are long: while their mean length
+    // (a moving average) is below MIN_MEAN_BATCH, the splits go one by
+    // one for SERIAL_STRETCH splits, then batches are tried again.
+    let (mut mean_batch, mut serial_until) = (MIN_MEAN_BATCH * 2.0, 0u64);
+    #[cfg(test)]
+    let stretch = !opts.always_batch;
+    #[cfg(not(test))]
+    let stretch = true;
+    let mut admission = Admission::new(if parallel { n } else { 0 });
     let mut tasks: Vec<Task> = Vec::new();
     // How many of the next splits the next batch takes, when they were
     // admitted while the last batch was placed.
@@ -523,6 +546,7 @@ pub fn reinsert_with(
     // threads' own malloc arenas.)
     loop {
         // The batch: the admitted splits, or as many as are admitted now.
+        let single = !parallel || (stretch && stats.splits < serial_until);
         tasks.clear();
         let limit = batch_limit(work.alive.len(), stats.splits, next_level, opts, single);
         if let Some(count) = pending.take() {
@@ -545,6 +569,13 @@ pub fn reinsert_with(
         }
         if tasks.is_empty() {
             break;
+        }
+        if !single && stretch {
+            mean_batch += (tasks.len() as f64 - mean_batch) / 16.0;
+            if mean_batch < MIN_MEAN_BATCH {
+                serial_until = stats.splits + tasks.len() as u64 + SERIAL_STRETCH;
+                mean_batch = MIN_MEAN_BATCH * 2.0;
+            }
         }
         let level_due = opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level;
         let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
@@ -2202,6 +2233,7 @@ mod tests {
                     let (mut pm, mut sphere, reference, tris) = hierarchy(&s);
                     let opts = ReinsertOptions {
                         fail_local_every: fail,
+                        always_batch: true,
                         ..*opts
                     };
                     let stats = reinsert_with(
