@@ -179,8 +179,8 @@ pub struct ReinsertOptions {
     pub needle_fraction: f64,
     pub max_reembeds: u32,
     pub reembed_budget: f64,
-    /// Whether consecutive splits whose 2-rings are disjoint are placed in
-    /// parallel when there is more than one thread (module `batch`): the same
+    /// Whether consecutive splits whose `kept` vertices are at least 4
+    /// edges apart are placed in parallel when there is more than one thread (module `batch`): the same
     /// map, bit for bit, either way.
     pub parallel_splits: bool,
     /// Tests only: the local placement of every split whose `removed` is a
@@ -470,10 +470,9 @@ pub fn reinsert_with(
         snapshot,
     } = clusters(pm, reference);
     work.cluster = area;
-    let centroid = |a: f64, s: DVec3, v: usize| if a > 0.0 { s / a } else { reference[v] };
     let mut rep: Vec<DVec3> = if opts.centroids {
         (0..n)
-            .map(|v| centroid(work.cluster[v], sum[v], v))
+            .map(|v| centroid(work.cluster[v], sum[v], reference[v]))
             .collect()
     } else {
         Vec::new()
@@ -559,7 +558,7 @@ pub fn reinsert_with(
             admission.begin();
             while tasks.len() < limit {
                 match pm.collapses().last() {
-                    Some(next) if admission.admits(pm, next, single) => {}
+                    Some(next) if single || admission.admits(pm, next) => {}
                     _ => break,
                 }
                 tasks.push(split_next(
@@ -578,7 +577,7 @@ pub fn reinsert_with(
             }
         }
         let level_due = opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level;
-        let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+        let shape = shape_of(opts, &rep, reference);
         // Each split placed within its neighbourhood and moved (the
         // first that could not be is finished below, the later ones
         // undone); the next batch admitted meanwhile.
@@ -602,7 +601,7 @@ pub fn reinsert_with(
                     next_level
                 },
                 opts,
-                single,
+                false,
             );
             let (failed, admitted) = threads.run(|| {
                 place_together(
@@ -631,7 +630,7 @@ pub fn reinsert_with(
             stats.splits += 1;
         }
         if let Some(j) = failed {
-            let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+            let shape = shape_of(opts, &rep, reference);
             finish_split(
                 pm,
                 sphere,
@@ -651,7 +650,7 @@ pub fn reinsert_with(
             })
         );
         if opts.level_sweeps > 0 && work.alive.len() as f64 >= next_level {
-            let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+            let shape = shape_of(opts, &rep, reference);
             let w = if work.alive.len() < opts.coarse_below {
                 coarse_weights
             } else {
@@ -670,13 +669,25 @@ pub fn reinsert_with(
         let faces = alive_faces(pm);
         stats.centrings += mobius_center(pm, &faces, sphere, &mut work, threads) as u64;
     }
-    let shape: &[DVec3] = if opts.centroids { &rep } else { reference };
+    let shape = shape_of(opts, &rep, reference);
     renew(pm, sphere, shape, opts, &work, &mut stats, threads);
     if stats.min_eps == f64::INFINITY {
         stats.min_eps = 0.0;
     }
     progress.report(Stage::Reinsert, 1.0)?;
     Ok(stats)
+}
+
+/// The centroid of a cluster of input area `a` and area-weighted sum of
+/// positions `s`, or `own` (the vertex's input position) for no area.
+fn centroid(a: f64, s: DVec3, own: DVec3) -> DVec3 {
+    if a > 0.0 { s / a } else { own }
+}
+
+/// The positions the targets and the level references see: the cluster
+/// centroids `rep` with `opts.centroids`, the input's otherwise.
+fn shape_of<'a>(opts: &ReinsertOptions, rep: &'a [DVec3], reference: &'a [DVec3]) -> &'a [DVec3] {
+    if opts.centroids { rep } else { reference }
 }
 
 /// Splits between two progress reports of step 5.
@@ -734,7 +745,7 @@ fn split_next(
     work.cluster[k] = ka;
     sum[k] = ks;
     if opts.centroids {
-        rep[k] = if ka > 0.0 { ks / ka } else { reference[k] };
+        rep[k] = centroid(ka, ks, reference[k]);
     }
     Task {
         c,

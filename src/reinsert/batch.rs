@@ -151,14 +151,9 @@ impl Admission {
     /// Two splits do not see each other when no vertex of one's `W` is in
     /// or next to the other's: the one condition covers both directions
     /// (it is symmetric), so it is checked against the marked `W` of the
-    /// earlier splits alone. The first split of a batch always may (and
-    /// marks nothing when `single`: no other will join).
-    pub fn admits(&mut self, pm: &ProgressiveMesh, c: &Collapse, single: bool) -> bool {
+    /// earlier splits alone. The first split of a batch always may.
+    pub fn admits(&mut self, pm: &ProgressiveMesh, c: &Collapse) -> bool {
         let first = self.admitted == 0;
-        if single {
-            self.admitted = 1;
-            return first;
-        }
         let epoch = self.epoch;
         let writes = &mut self.writes;
         let ring = &mut self.ring;
@@ -198,7 +193,7 @@ impl Admission {
     pub fn admit_next(&mut self, pm: &ProgressiveMesh, limit: usize) -> usize {
         self.begin();
         for c in pm.collapses().iter().rev().take(limit) {
-            if !self.admits(pm, c, false) {
+            if !self.admits(pm, c) {
                 break;
             }
         }
