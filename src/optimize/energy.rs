@@ -9,9 +9,10 @@
 //! `cot_i` the reference's cotangent at `i`), the face's distortion is
 //!
 //! ```text
-//! d = angle * f(m)  +  area * (r + 1/r) / 2,
+//! d = angle * f(m)  +  area * (g + 1/r) / 2,
 //! f(m) = (1 - log) * (m + square * (m - 1)^2)  +  log * (1 + ln m),
-//! m = C / (4 A),      r = A_s / (4 pi share)
+//! m = C / (4 A),      r = A_s / (4 pi share),
+//! g = ((1 - chord) A_s + chord A) / (4 pi share)
 //! ```
 //!
 //! - `m = C / (4 A)` is half the MIPS energy `|J|^2 / det J` of the linear map
@@ -40,6 +41,20 @@
 //!   Spherical areas, not chord areas: on coarse levels a face can cover a
 //!   good part of the sphere, where its chord triangle's area says little
 //!   (it shrinks again as the face grows past a hemisphere).
+//! - `g`, the growth part of the area term, is `r` at the levels of step 5
+//!   (`chord` 0) and the chord area's ratio in the final phase (`chord` 1,
+//!   [`FINAL_CHORD`]); the barrier part `1/r` stays spherical. The sphere
+//!   mesh a user gets is made of chord triangles, and its area figures
+//!   (the log-area std) are theirs. The two areas agree on a small face of
+//!   ordinary shape, but not on a spherical sliver: a long face whose three
+//!   corners are close to one great circle has almost no spherical area,
+//!   while its chord triangle, seen edge-on from the centre, can be large
+//!   (on cactus' authalic map, one face spanning 85 degrees had a chord
+//!   area 14 times its spherical one, and the chord areas summed to 15.7
+//!   against the sphere's 12.6). Judged by the spherical area alone, the
+//!   final phase made such faces and the figures worse with more
+//!   iterations (cactus' authalic log-area std 0.391 after 4, 0.468 after
+//!   400); see [`FINAL_CHORD`] for what the chord area changed.
 //!
 //! Both terms are barriers: the energy is infinite for a face that is not
 //! positively oriented (in floating point; the exact check is separate).
@@ -76,7 +91,33 @@ pub struct Weights {
     /// Share of the angle term taken as `1 + ln m` instead of `m + square
     /// (m - 1)^2` ([`angle_log`]; see the module notes).
     pub log: f64,
+    /// Share of the area term's growth part measured by the chord area
+    /// instead of the spherical one (see the module notes): 0 from
+    /// [`Weights::from_area_weight`] (the levels of step 5), [`FINAL_CHORD`]
+    /// in the final phase.
+    pub chord: f64,
 }
+
+/// The chord share of the final phase's area term (see the module notes).
+///
+/// Measured with `energy_study --weight 0.77 --weight 0.99` on the shared
+/// meshes, against the same build with the spherical area (0), default
+/// iterations: the authalic log-area std of cactus 0.281 against 0.391,
+/// dino 0.473 against 0.573, cheburashka 0.089 against 0.138, homer 0.081
+/// against 0.100, nefertiti 0.058 against 0.059 (blobby, fandisk, spot
+/// within 0.004), its D_A mean higher on cactus (35.4 against 22.2), dino
+/// (114 against 73) and cheburashka (7.3 against 6.1); the balanced maps
+/// hardly change (cactus' log-area std 0.815 against 0.844, dino's 1.428
+/// against 1.440, the rest within 0.003, every D_A mean within 3%). With
+/// more iterations the authalic maps now keep improving instead of
+/// getting worse (`--iterations 100`: dino 0.151, cactus 0.210). At the
+/// levels of step 5 as well (chord share 1 from some level size on) it
+/// gave cactus and dino lower figures still, but the authalic helix tube
+/// of `tests/tubes.rs` came out crushed (least slice ratio 0.26 and 0.31
+/// against the bound 1/3) with the chord area from the first level on and
+/// from 300 vertices on, though not from 100: the levels keep the
+/// spherical area.
+pub const FINAL_CHORD: f64 = 1.0;
 
 /// The weight of the angle term's square for the area weight `w`: 1 from
 /// 0.75 to 0.85 (the balanced 0.77, [`crate::options::BALANCED_AREA_WEIGHT`], inside),
@@ -136,6 +177,7 @@ impl Weights {
             product: 0.0,
             square: angle_square(w),
             log: angle_log(w),
+            chord: 0.0,
         }
     }
 
@@ -381,6 +423,8 @@ struct Terms {
     km: f64,
     ka: f64,
     kmm: f64,
+    /// [`Weights::chord`].
+    chord_share: f64,
 }
 
 #[inline]
@@ -389,8 +433,8 @@ fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
     let chord = 0.5 * len;
     let target = FOUR_PI * r.share;
     let sph = spherical_area(q.num, q.den);
-    let ratio = sph / target;
-    let (m, a) = (q.c / (4.0 * chord), 0.5 * (ratio + 1.0 / ratio));
+    let growth = (1.0 - w.chord) * sph + w.chord * chord;
+    let (m, a) = (q.c / (4.0 * chord), 0.5 * (growth / target + target / sph));
     let (f, df, ddf) = w.angle_term(m);
     Some(Terms {
         nh: q.n / len,
@@ -404,6 +448,7 @@ fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
         km: r.angle_weight * w.angle * df + r.share * w.product * a,
         ka: r.area_weight * w.area + r.share * w.product * m,
         kmm: r.angle_weight * w.angle * ddf,
+        chord_share: w.chord,
     })
 }
 
@@ -442,8 +487,11 @@ impl Terms {
     fn gradient(&self, (dc, dchord, dsph): (DVec3, DVec3, DVec3)) -> DVec3 {
         let chord = self.chord;
         let dd_dc = self.km / (4.0 * chord);
-        let dd_dchord = -self.km * self.q.c / (4.0 * chord * chord);
-        let dd_dsph = self.ka * 0.5 * (1.0 / self.target - self.target / (self.sph * self.sph));
+        let c = self.chord_share;
+        let dd_dchord =
+            -self.km * self.q.c / (4.0 * chord * chord) + self.ka * 0.5 * c / self.target;
+        let dd_dsph =
+            self.ka * 0.5 * ((1.0 - c) / self.target - self.target / (self.sph * self.sph));
         dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph
     }
 }
@@ -510,7 +558,9 @@ pub fn face_newton_at(
     let (chord, c) = (t.chord, t.q.c);
     // The same gradient as [`Terms::gradient`], grouped by term.
     let dm = dc / (4.0 * chord) - c * da / (4.0 * chord * chord);
-    let dr = 0.5 * (1.0 / t.target - t.target / (t.sph * t.sph)) * ds;
+    let cs = t.chord_share;
+    let dr =
+        0.5 * ((1.0 - cs) / t.target - t.target / (t.sph * t.sph)) * ds + 0.5 * cs / t.target * da;
     let grad = t.km * dm + t.ka * dr;
     // Second derivatives, in the tangent basis.
     let (c1, c2) = ([dc.dot(t1), dc.dot(t2)], [da.dot(t1), da.dot(t2)]);
@@ -539,10 +589,13 @@ pub fn face_newton_at(
     // The angle term's second derivative along m: f''(m) (grad m)(grad m)^T.
     let ks = t.kmm;
     let dm2 = [dm.dot(t1), dm.dot(t2)];
+    // The chord part of the area term is linear in the chord area, whose
+    // Hessian is `ha`.
+    let kc = ka * 0.5 * cs / t.target;
     let h = [
-        km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0] + ks * dm2[0] * dm2[0],
-        km * hm(0, 1, ha[1]) + ka * gs * st[0] * st[1] + ks * dm2[0] * dm2[1],
-        km * hm(1, 1, ha[2]) + ka * gs * st[1] * st[1] + ks * dm2[1] * dm2[1],
+        km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0] + ks * dm2[0] * dm2[0] + kc * ha[0],
+        km * hm(0, 1, ha[1]) + ka * gs * st[0] * st[1] + ks * dm2[0] * dm2[1] + kc * ha[1],
+        km * hm(1, 1, ha[2]) + ka * gs * st[1] * st[1] + ks * dm2[1] * dm2[1] + kc * ha[2],
     ];
     Some((t.energy, grad, h))
 }
@@ -606,11 +659,15 @@ mod tests {
             area_weight: 0.7,
             ..by_share
         };
-        for (r, w) in [by_share, apart]
-            .into_iter()
-            .flat_map(|r| [0.0, 0.5, 0.96, 0.99].map(|w| (r, w)))
-        {
-            let w = Weights::from_area_weight(w);
+        for (r, w, chord) in [by_share, apart].into_iter().flat_map(|r| {
+            [0.0, 0.5, 0.96, 0.99]
+                .into_iter()
+                .flat_map(move |w| [0.0, 0.5, FINAL_CHORD].map(move |c| (r, w, c)))
+        }) {
+            let w = Weights {
+                chord,
+                ..Weights::from_area_weight(w)
+            };
             let (e, g) = face_gradient(&p, &r, w).unwrap();
             assert!((e - face_energy(&p, &r, w)).abs() < 1e-14);
             for i in 0..3 {
@@ -628,6 +685,52 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_chord_area_sees_a_spherical_sliver_that_the_spherical_area_misses() {
+        // Corners near one great circle, 85 degrees apart at the ends: the
+        // spherical triangle is a sliver, its chord triangle is not.
+        let at = |deg: f64, z: f64| {
+            let t = deg.to_radians();
+            DVec3::new(t.cos(), t.sin(), z).normalize()
+        };
+        let sliver = [at(0.0, 0.0), at(85.0, 0.0), at(40.0, 0.02)];
+        assert_eq!(orient_origin(sliver[0], sliver[1], sliver[2]), 1);
+        let sph = crate::visibility::spherical_area(sliver[0], sliver[1], sliver[2]);
+        let chord = chord_area(&sliver);
+        assert!(chord > 5.0 * sph, "{chord} {sph}");
+        let area_only = |chord| Weights {
+            angle: 0.0,
+            chord,
+            ..Weights::from_area_weight(1.0)
+        };
+        let r = FaceRef::new([0.5; 3], sph / FOUR_PI);
+        // With its spherical area it has its share; the chord area says it is too large.
+        let (spherical, chordal) = (
+            face_energy(&sliver, &r, area_only(0.0)),
+            face_energy(&sliver, &r, area_only(FINAL_CHORD)),
+        );
+        assert!((spherical - r.share).abs() < 1e-12 * r.share, "{spherical}");
+        assert!(chordal > 3.0 * spherical, "{chordal} {spherical}");
+        // A small face of ordinary shape: the two agree to its size squared.
+        let small = [at(10.0, 0.0), at(10.5, 0.0), at(10.25, 0.005)];
+        let r = FaceRef::new([0.5; 3], 1e-6);
+        let (a, b) = (
+            face_energy(&small, &r, area_only(0.0)),
+            face_energy(&small, &r, area_only(FINAL_CHORD)),
+        );
+        assert!((a - b).abs() < 1e-4 * a, "{a} {b}");
+        // The Newton step's gradient is the gradient's.
+        let (t1, t2) = sliver[0].any_orthonormal_pair();
+        let w = Weights {
+            chord: FINAL_CHORD,
+            ..Weights::from_area_weight(0.99)
+        };
+        let r = FaceRef::new(reference_cots(DVec3::ZERO, DVec3::X, DVec3::Y, 0.01), 0.01);
+        let (e, g, _) = face_newton_first(&sliver, &r, w, t1, t2).unwrap();
+        let (e1, g1) = face_gradient(&sliver, &r, w).unwrap();
+        assert!((e - e1).abs() < 1e-14 * e && (g - g1[0]).length() < 1e-12 * g.length());
     }
 
     #[test]
@@ -679,6 +782,7 @@ mod tests {
                 product: 0.0,
                 square,
                 log,
+                chord: 0.0,
             };
             newton_hessian_matches(p, r, w);
         }

@@ -418,7 +418,7 @@ pub fn optimize(
         opts.min_angle_deg.to_radians().clamp(1e-6, 1.0),
         opts.min_share,
     );
-    let w = Weights::from_area_weight(opts.area_weight);
+    let w = final_weights(opts.area_weight);
     let mut stats = optimize_embedding(
         sphere,
         &mesh,
@@ -434,6 +434,16 @@ pub fn optimize(
     stats.moves += crushed_sweeps(sphere, reference, &mesh, &refs, w, threads);
     progress.report(Stage::Relax, 1.0)?;
     Ok(stats)
+}
+
+/// The weights of the final phase's energy for the area weight `w`: those
+/// of the levels, with the growth of a face's area measured by its chord
+/// triangle ([`energy::FINAL_CHORD`]).
+pub fn final_weights(w: f64) -> Weights {
+    Weights {
+        chord: energy::FINAL_CHORD,
+        ..Weights::from_area_weight(w)
+    }
 }
 
 /// A corner is crushed when its angle on the sphere is below 1/CRUSHED of
@@ -613,7 +623,7 @@ mod tests {
             let (mut sphere, reference, tris) = before_final_phase(&s);
             let o = OptimizeOptions::default();
             let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
-            let w = Weights::from_area_weight(o.area_weight);
+            let w = final_weights(o.area_weight);
             let before = energy_of(&sphere, &refs, &tris, w);
             let stats = optimize(
                 &mut sphere,
@@ -660,7 +670,7 @@ mod tests {
             };
             let o = OptimizeOptions::default();
             let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
-            let w = Weights::from_area_weight(o.area_weight);
+            let w = final_weights(o.area_weight);
             let (gradient, newton) = (run(false, 2), run(true, 2));
             let (before, eg, en) = (
                 energy_of(&start, &refs, &tris, w),
