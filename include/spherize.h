@@ -110,7 +110,8 @@
 /**
  * `spherize_options.energy`: the optimizer preserves area (area weight 0.99; the small
  * angle term left, logarithmic in each triangle's stretch, keeps triangles from
- * degenerating).
+ * degenerating). Its final phase takes projected Newton steps (as with
+ * `SPHERIZE_FLAG_NEWTON`, which it implies).
  */
 #define SPHERIZE_ENERGY_AUTHALIC 3
 

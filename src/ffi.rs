@@ -68,7 +68,8 @@ pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
 pub const SPHERIZE_ENERGY_CONFORMAL: u32 = 2;
 /// `spherize_options.energy`: the optimizer preserves area (area weight 0.99; the small
 /// angle term left, logarithmic in each triangle's stretch, keeps triangles from
-/// degenerating).
+/// degenerating). Its final phase takes projected Newton steps (as with
+/// `SPHERIZE_FLAG_NEWTON`, which it implies).
 pub const SPHERIZE_ENERGY_AUTHALIC: u32 = 3;
 
 /// `spherize_options.flags`: accept vertices used by no face instead of failing with

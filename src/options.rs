@@ -86,7 +86,15 @@ pub enum Energy {
     /// Area-preserving (area weight 0.99): the angle term that is left, a
     /// logarithmic barrier ([`crate::optimize::energy::angle_log`]), keeps
     /// triangles from degenerating (pure area would let slivers cost
-    /// nothing) while letting them stretch where the map must.
+    /// nothing) while letting them stretch where the map must. Its final
+    /// phase takes projected Newton steps too: measured with `energy_study
+    /// --weight 0.99 --rotate 4` with and without `--newton` (medians of
+    /// five maps, default iterations), the log-area std of cactus 0.213
+    /// against 0.278, dino 0.345 against 0.473, cheburashka 0.069 against
+    /// 0.092, homer 0.054 against 0.088, nefertiti 0.032 against 0.058,
+    /// spot 0.042 against 0.065 (blobby and fandisk 0.014 and 0.021 against
+    /// 0.020 and 0.024); the D_A mean 5 to 30% higher (homer 11.3 against
+    /// 9.8), and nefertiti's map takes about 0.7 s longer.
     Authalic,
 }
 
@@ -143,8 +151,8 @@ pub struct Options {
     /// The final phase takes projected Newton steps of all vertices
     /// ([`crate::optimize::newton`]) instead of preconditioned gradient
     /// steps: lower distortion for the same `relax_sweeps`, each iteration
-    /// several times dearer. Default false; `Energy::Conformal` takes them
-    /// whatever this says ([`Options::final_newton`]).
+    /// several times dearer. Default false; `Energy::Conformal` and
+    /// `Energy::Authalic` take them whatever this says ([`Options::final_newton`]).
     pub newton: bool,
     /// Threads of the optimizer (step 5 and after); 0: one per core. The
     /// map is the same, bit for bit, for any number. Default 0.
@@ -183,9 +191,9 @@ impl Options {
     }
 
     /// Whether the final phase takes projected Newton steps: with `newton`,
-    /// and always with the conformal energy.
+    /// and always with the conformal and authalic energies.
     pub fn final_newton(&self) -> bool {
-        self.newton || self.energy == Energy::Conformal
+        self.newton || matches!(self.energy, Energy::Conformal | Energy::Authalic)
     }
     /// Checks every field and names the first one out of range.
     pub fn validate(&self) -> Result<()> {

@@ -206,7 +206,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
             ("CONFORMAL", "Conformal", "Angle distortion only (area weight 0): as conformal as "
              "bijectivity allows (its final phase always takes Newton steps)"),
             ("AUTHALIC", "Authalic", "Area preservation (area weight 0.99; a small angle term "
-             "keeps triangles healthy)"),
+             "keeps triangles healthy; its final phase always takes Newton steps)"),
         ],
         default="BALANCED",
     )

@@ -57,7 +57,7 @@ pub struct MapArgs {
 
     /// Step 5 and after: what the optimizer of the sphere embedding minimizes: angle and area
     /// distortion together (area weight 0.77), angles only (0, with --newton implied), or area
-    /// (0.99)
+    /// (0.99, with --newton implied)
     #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
     pub energy: EnergyArg,
 
@@ -72,7 +72,7 @@ pub struct MapArgs {
 
     /// The final phase takes projected Newton steps: lower distortion for the same
     /// --relax-sweeps (most of all on long limbs), each iteration several times slower
-    /// (always on with --energy conformal)
+    /// (always on with --energy conformal and --energy authalic)
     #[arg(long)]
     pub newton: bool,
 

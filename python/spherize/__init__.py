@@ -431,7 +431,8 @@ def map(
       number.
     - ``newton``: the final phase takes projected Newton steps
       (``SPHERIZE_FLAG_NEWTON``): lower distortion for the same ``relax_sweeps``,
-      each iteration several times slower. Always on with ``energy="conformal"``.
+      each iteration several times slower. Always on with ``energy="conformal"``
+      and ``energy="authalic"``.
     - ``ignore_unreferenced``: accept vertices used by no face (mapped radially).
     - ``progress(fraction, stage) -> bool``: called during the run; a true
       result cancels it (`Cancelled`). An exception inside the callback
