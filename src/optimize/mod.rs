@@ -368,6 +368,31 @@ pub fn optimize_embedding(
         GlobalStep::Gradient(Box::new(global::Global::new(mesh)))
     };
     let mut moved = Vec::new();
+    if newton {
+        // A Newton phase starts with a local sweep: the faces that step 5
+        // leaves nearly degenerate dominate the energy (28 on dino's
+        // authalic map, 1.23 after one sweep), and their orientation
+        // cubics bound the first Newton step to nothing (3.7e-12 of it on
+        // dino); the gradient step freezes such faces' vertices instead
+        // (global::freeze_blocking), which did not help Newton's.
+        //
+        // Measured with `energy_study --newton --rotate 4` (medians of five
+        // maps, 4 iterations), against the same build without it: at the
+        // area weight 0.99 (the authalic energy) the log-area std of dino
+        // 0.261 against 0.345, cactus 0.205 against 0.213, cheburashka
+        // 0.063 against 0.069, homer 0.051 against 0.054, nefertiti 0.027
+        // against 0.032, spot 0.039 against 0.042 (blobby, fandisk the
+        // same); at 0 (the conformal one) the D_A mean of dino 1.222
+        // against 1.253, cactus 0.654 against 0.661, homer 0.0481 against
+        // 0.0493, spot 0.0073 against 0.0076, cheburashka 0.1001 against
+        // 0.0973, nefertiti 0.0617 against 0.0613 (blobby, fandisk the
+        // same). A sweep first for the gradient steps too (the balanced
+        // energy) moved its figures both ways (spot's log-area std 0.289
+        // to 0.350, homer's D_A mean 0.740 to 0.685), so it is Newton's
+        // alone. Freezing the blocking faces' vertices in the Newton step
+        // (at step 1, when the bound was below 0.1) left dino's 0.346.
+        stats.moves += threads.run(|| sweep_classes(mesh, &classes, sphere, refs, w, &mut moved));
+    }
     let mut last = global::Energies::INFINITE;
     for it in 0..iterations {
         if let Some(stage) = stage {
@@ -679,8 +704,8 @@ mod tests {
             );
             // Newton's phase ends about as low as the gradient phase
             // (whose direction is clipped and whose step freezes the
-            // limiting faces, global.rs): 1.8639 against 1.8576 on the
-            // starfish, 1.5571 against 1.5646 on the dumbbell.
+            // limiting faces, global.rs), or lower: 4.672 against 4.908
+            // on the starfish, 2.045 against 2.146 on the dumbbell.
             assert!(
                 en < 1.01 * eg && eg < before,
                 "{}: {before} -> gradient {eg}, newton {en}",
