@@ -306,13 +306,22 @@ fn freeze_blocking(mesh: &FixedMesh, pos: &[DVec3], dir: &mut [DVec3], t: f64) {
 /// non-constant ones replaced by their negative parts (the lower bound of
 /// [`max_step`]).
 fn cubic(t: &[u32; 3], pos: &[DVec3], dir: &[DVec3]) -> (f64, f64, f64, f64) {
+    let (c0, c1, c2, c3) = full_cubic(t, pos, dir);
+    (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
+}
+
+/// The coefficients of a face's orientation cubic along `dir`:
+/// `det(p_i + t d_i, p_j + t d_j, p_k + t d_k) = c0 + c1 t + c2 t^2 + c3 t^3`
+/// (the renormalization scales each corner by a positive factor and keeps
+/// the sign).
+fn full_cubic(t: &[u32; 3], pos: &[DVec3], dir: &[DVec3]) -> (f64, f64, f64, f64) {
     let [pi, pj, pk] = t.map(|v| pos[v as usize]);
     let [di, dj, dk] = t.map(|v| dir[v as usize]);
     let c0 = pi.dot(pj.cross(pk));
     let c1 = di.dot(pj.cross(pk)) + dj.dot(pk.cross(pi)) + dk.dot(pi.cross(pj));
     let c2 = pi.dot(dj.cross(dk)) + pj.dot(dk.cross(di)) + pk.dot(di.cross(dj));
     let c3 = di.dot(dj.cross(dk));
-    (c0, c1.min(0.0), c2.min(0.0), c3.min(0.0))
+    (c0, c1, c2, c3)
 }
 
 /// A face's energy per unit of its weight counts at most this much in
@@ -507,6 +516,88 @@ pub(super) fn max_step(
         .reduce(|| f64::INFINITY, f64::min)
 }
 
+/// The largest step along `dir` up to `cap` that keeps every face
+/// positive, by the first positive root of each face's own orientation
+/// cubic ([`first_root`]) rather than of its lower bound ([`max_step`]):
+/// `cap` when no face's cubic reaches zero below it. The Newton step
+/// ([`super::newton`]) takes it, with `cap` the step it can take at most
+/// over the 0.8 it keeps from the bound.
+///
+/// The lower bound drops the positive parts of the coefficients, and
+/// where they matter it is far below the root: measured with
+/// `energy_study --newton --rotate 4` (medians of five maps, 4
+/// iterations), the conformal energy's (area weight 0) D_A mean of
+/// cheburashka 0.0480 against 0.1001 with the lower bound, homer 0.0310
+/// against 0.0481, spot 0.0064 against 0.0073, nefertiti 0.0613 against
+/// 0.0617 (blobby, fandisk, cactus, dino the same); the authalic maps
+/// (0.99) within 0.001 of their log-area std. The gradient step keeps the
+/// lower bound: its step is a displacement set by its reach, and with the
+/// exact root there as well the maps moved both ways (at the area weight
+/// 0, dino's D_A mean 1.257 against 1.222).
+pub(super) fn max_step_within(tris: &[[u32; 3]], pos: &[DVec3], dir: &[DVec3], cap: f64) -> f64 {
+    tris.par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|t| {
+            let (c0, c1, c2, c3) = full_cubic(t, pos, dir);
+            first_root(c0, c1, c2, c3, cap)
+        })
+        .reduce(|| cap, f64::min)
+}
+
+/// For `c0 > 0`: the first `t` in `(0, cap)` at which `c0 + c1 t + c2 t^2
+/// + c3 t^3` reaches zero, from below (bisection, so the polynomial is
+/// positive at the value returned, in floating point); `cap` when it stays
+/// positive on `[0, cap]`; 0 when `c0 <= 0`. Between the zeros of the
+/// derivative the polynomial is monotone, so the first piece whose end is
+/// not positive holds the root.
+pub(super) fn first_root(c0: f64, c1: f64, c2: f64, c3: f64, cap: f64) -> f64 {
+    if !(c0 > 0.0) {
+        return 0.0;
+    }
+    let f = |t: f64| c0 + t * (c1 + t * (c2 + t * c3));
+    // The zeros of the derivative c1 + 2 c2 t + 3 c3 t^2 in (0, cap), in order.
+    let mut ends = [cap; 3];
+    let mut n = 0;
+    let mut add = |x: f64| {
+        if x > 0.0 && x < cap {
+            ends[n] = x;
+            n += 1;
+        }
+    };
+    let (a, b, c) = (3.0 * c3, 2.0 * c2, c1);
+    if a != 0.0 {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            // The two roots without cancellation.
+            let q = -0.5 * (b + b.signum() * disc.sqrt());
+            let (r0, r1) = (q / a, if q != 0.0 { c / q } else { q / a });
+            add(r0.min(r1));
+            if r1 != r0 {
+                add(r0.max(r1));
+            }
+        }
+    } else if b != 0.0 {
+        add(-c / b);
+    }
+    let mut lo = 0.0;
+    for &end in &ends[..n + 1] {
+        if !(f(end) > 0.0) {
+            let mut hi = end;
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if f(mid) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return lo;
+        }
+        lo = end;
+    }
+    cap
+}
+
 /// Backtracking from step `t` along `dir`: the first of `t`, `t / 2`, ...
 /// (`HALVINGS` halvings) whose positions `normalize(pos + t dir)` have an
 /// energy that `accept(energy, t)` takes and every face positive (exact,
@@ -688,5 +779,58 @@ mod tests {
         }
         assert_eq!(safe_root(1.0, 0.0, 0.0, 0.0), f64::INFINITY);
         assert_eq!(safe_root(0.0, -1.0, 0.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn first_root_is_the_first_positive_root_and_above_the_safe_one() {
+        // k (r1 - t)(r2 - t)(r3 - t), the sign of k chosen so that c0 > 0.
+        let from_roots = |k: f64, r: [f64; 3]| {
+            let (s1, s2, s3) = (
+                r[0] + r[1] + r[2],
+                r[0] * r[1] + r[1] * r[2] + r[2] * r[0],
+                r[0] * r[1] * r[2],
+            );
+            let k = k.abs() * s3.signum();
+            (k * s3, -k * s2, k * s1, -k)
+        };
+        for (k, r, first) in [
+            (1.0, [0.5, 2.0, -1.0], 0.5),
+            (1.0, [-1.0, 0.3, 0.7], 0.3),
+            // A double root where the cubic only touches zero.
+            (1.0, [0.6, 0.6, -2.0], 0.6),
+            (-1.0, [-0.2, -0.5, 0.9], 0.9),
+        ] {
+            let (c0, c1, c2, c3) = from_roots(k, r);
+            let f = |t: f64| c0 + t * (c1 + t * (c2 + t * c3));
+            let t = first_root(c0, c1, c2, c3, 10.0);
+            assert!(f(t) > 0.0 && (t - first).abs() < 1e-7, "{r:?}: {t}");
+            assert!(safe_root(c0, c1.min(0.0), c2.min(0.0), c3.min(0.0)) <= t);
+            // Below the cap only.
+            assert_eq!(first_root(c0, c1, c2, c3, 0.9 * first), 0.9 * first);
+        }
+        // Positive on the whole range: the cap; not positive at 0: 0.
+        assert_eq!(first_root(1.0, -1.0, 1.0, 0.0, 5.0), 5.0);
+        assert_eq!(first_root(0.0, 1.0, 0.0, 0.0, 5.0), 0.0);
+        // A deterministic sweep: never below the lower bound's root, and
+        // the polynomial positive at every sample below it.
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..2000 {
+            let (c0, c1, c2, c3) = (
+                next().abs() + 1e-3,
+                4.0 * next(),
+                4.0 * next(),
+                4.0 * next(),
+            );
+            let t = first_root(c0, c1, c2, c3, 3.0);
+            let f = |t: f64| c0 + t * (c1 + t * (c2 + t * c3));
+            assert!(t >= safe_root(c0, c1.min(0.0), c2.min(0.0), c3.min(0.0)).min(3.0));
+            assert!((1..100).all(|i| f(t * i as f64 / 100.0) > 0.0));
+        }
     }
 }

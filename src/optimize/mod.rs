@@ -704,8 +704,8 @@ mod tests {
             );
             // Newton's phase ends about as low as the gradient phase
             // (whose direction is clipped and whose step freezes the
-            // limiting faces, global.rs), or lower: 4.672 against 4.908
-            // on the starfish, 2.045 against 2.146 on the dumbbell.
+            // limiting faces, global.rs), or lower: 4.621 against 4.908
+            // on the starfish, 2.050 against 2.146 on the dumbbell.
             assert!(
                 en < 1.01 * eg && eg < before,
                 "{}: {before} -> gradient {eg}, newton {en}",

@@ -24,7 +24,9 @@
 //!   diagonal blocks as preconditioner, stopped early (a truncated Newton
 //!   step: every iterate is a descent direction).
 //! - **Validity.** As for every step of the optimizer: the step is at most
-//!   0.8 of the first root of each face's orientation cubic, then Armijo
+//!   0.8 of the first root of each face's orientation cubic (the cubic
+//!   itself, `global::max_step_within`, not the lower bound of the
+//!   gradient step), then Armijo
 //!   backtracking, then the exact check of every face on the stored unit
 //!   vectors ([`super::global::search`]).
 //!
@@ -37,7 +39,7 @@ use rayon::prelude::*;
 
 use super::cg::{self, Buffers, dot, sum};
 use super::energy::{FaceRef, Weights, face_gradient};
-use super::global::{Energies, face_gradients, max_step, search, tangent_gradient};
+use super::global::{Energies, face_gradients, max_step_within, search, tangent_gradient};
 use super::{FixedMesh, Topology, corner_of};
 use crate::adjacency::Neighbours;
 
@@ -499,7 +501,8 @@ impl Newton {
         if !(slope < 0.0) {
             return (false, e0);
         }
-        let t_max = max_step(tris, pos, &self.dir, &mut self.fe);
+        // The full step is 1, and 0.8 of the bound is kept.
+        let t_max = max_step_within(tris, pos, &self.dir, 1.0 / 0.8);
         let t = (0.8 * t_max).min(1.0);
         if !(t > 0.0 && t.is_finite()) {
             return (false, e0);
