@@ -94,7 +94,9 @@ pub enum Energy {
     /// 0.092, homer 0.054 against 0.088, nefertiti 0.032 against 0.058,
     /// spot 0.042 against 0.065 (blobby and fandisk 0.014 and 0.021 against
     /// 0.020 and 0.024); the D_A mean 5 to 30% higher (homer 11.3 against
-    /// 9.8), and nefertiti's map takes about 0.7 s longer.
+    /// 9.8), and nefertiti's map takes about 0.7 s longer. (Measured at
+    /// d0ce15c; the sweep that now starts a Newton phase lowered dino's
+    /// median to 0.261: `optimize_embedding`.)
     Authalic,
 }
 
