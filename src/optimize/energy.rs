@@ -102,9 +102,10 @@ pub struct Weights {
 ///
 /// Measured with `energy_study --weight 0.77 --weight 0.99` on the shared
 /// meshes, against the same build with the spherical area (0), 4 iterations
-/// of gradient steps (`energy_study` sets the area weight, so its 0.99 takes
-/// no Newton steps unless asked, where `Energy::Authalic` now does): the authalic log-area std of cactus 0.281 against 0.391,
-/// dino 0.473 against 0.573, cheburashka 0.089 against 0.138, homer 0.081
+/// of gradient steps (`energy_study` sets the area weight, so its 0.99
+/// takes no Newton steps unless asked, where `Energy::Authalic` now does):
+/// the authalic log-area std of cactus 0.281 against 0.391, dino 0.473
+/// against 0.573, cheburashka 0.089 against 0.138, homer 0.081
 /// against 0.100, nefertiti 0.058 against 0.059 (blobby, fandisk, spot
 /// within 0.004), its D_A mean higher on cactus (35.4 against 22.2), dino
 /// (114 against 73) and cheburashka (7.3 against 6.1); the balanced maps
