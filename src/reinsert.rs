@@ -1065,16 +1065,21 @@ fn level_refs(
         slot[f as usize] = i as u32;
     }
     let slot: &[u32] = slot;
-    let faces: Vec<usize> = alive
-        .iter()
-        .flat_map(|&v| {
-            pm.faces_of(v).iter().copied().filter(move |&f| {
-                let t = pm.tri(f);
-                t[0].min(t[1]).min(t[2]) == v
+    // In the order of `alive` (rayon's collect keeps it), so the sums below
+    // are the same for any number of threads.
+    let faces: Vec<usize> = threads.run(|| {
+        alive
+            .par_iter()
+            .with_min_len(1024)
+            .flat_map_iter(|&v| {
+                pm.faces_of(v).iter().copied().filter(move |&f| {
+                    let t = pm.tri(f);
+                    t[0].min(t[1]).min(t[2]) == v
+                })
             })
-        })
-        .map(|f| slot[f as usize] as usize)
-        .collect();
+            .map(|f| slot[f as usize] as usize)
+            .collect()
+    });
     let total: f64 = faces.iter().map(|&i| refs[i].share).sum();
     let floor = 1e-3 * total / faces.len().max(1) as f64;
     let mut sum = 0.0;
