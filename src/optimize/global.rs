@@ -544,12 +544,12 @@ pub(super) fn max_step_within(tris: &[[u32; 3]], pos: &[DVec3], dir: &[DVec3], c
         .reduce(|| cap, f64::min)
 }
 
-/// For `c0 > 0`: the first `t` in `(0, cap)` at which `c0 + c1 t + c2 t^2
-/// + c3 t^3` reaches zero, from below (bisection, so the polynomial is
-/// positive at the value returned, in floating point); `cap` when it stays
-/// positive on `[0, cap]`; 0 when `c0 <= 0`. Between the zeros of the
-/// derivative the polynomial is monotone, so the first piece whose end is
-/// not positive holds the root.
+/// For `c0 > 0`: the first `t` in `(0, cap)` at which the cubic
+/// `c0 + c1 t + c2 t^2 + c3 t^3` reaches zero, from below (bisection, so
+/// the polynomial is positive at the value returned, in floating point);
+/// `cap` when it stays positive on `[0, cap]`; 0 when `c0 <= 0`. Between
+/// the zeros of the derivative the polynomial is monotone, so the first
+/// piece whose end is not positive holds the root.
 pub(super) fn first_root(c0: f64, c1: f64, c2: f64, c3: f64, cap: f64) -> f64 {
     if !(c0 > 0.0) {
         return 0.0;
