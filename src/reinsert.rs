@@ -180,8 +180,8 @@ pub struct ReinsertOptions {
     pub max_reembeds: u32,
     pub reembed_budget: f64,
     /// Whether consecutive splits whose `kept` vertices are at least 4
-    /// edges apart are placed in parallel when there is more than one thread (module `batch`): the same
-    /// map, bit for bit, either way.
+    /// edges apart are placed in parallel when there is more than one
+    /// thread (module `batch`): the same map, bit for bit, either way.
     pub parallel_splits: bool,
     /// Tests only: the local placement of every split whose `removed` is a
     /// multiple of this fails (0: none), so that the whole-layout attempts
@@ -1070,7 +1070,7 @@ fn level_refs(
     let faces: Vec<usize> = threads.run(|| {
         alive
             .par_iter()
-            .with_min_len(1024)
+            .with_min_len(optimize::cg::MIN_LEN)
             .flat_map_iter(|&v| {
                 pm.faces_of(v).iter().copied().filter(move |&f| {
                     let t = pm.tri(f);

@@ -582,16 +582,7 @@ pub(super) fn first_root(c0: f64, c1: f64, c2: f64, c3: f64, cap: f64) -> f64 {
     let mut lo = 0.0;
     for &end in &ends[..n + 1] {
         if !(f(end) > 0.0) {
-            let mut hi = end;
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if f(mid) > 0.0 {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            return lo;
+            return bisect_positive(f, lo, end, 60);
         }
         lo = end;
     }
@@ -672,16 +663,23 @@ pub(super) fn root_bracket(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
 /// bisection on the bracket of [`root_bracket`], so the value returned has
 /// the polynomial positive. Infinite when every coefficient but `c0` is zero.
 pub(super) fn safe_root(c0: f64, c1: f64, c2: f64, c3: f64) -> f64 {
-    let mut hi = root_bracket(c0, c1, c2, c3);
+    let hi = root_bracket(c0, c1, c2, c3);
     if !(hi > 0.0 && hi.is_finite()) {
         return hi;
     }
     let f = |t: f64| c0 + t * (c1 + t * (c2 + t * c3));
-    let mut lo = hi / 3.0;
+    let lo = hi / 3.0;
     if !(f(lo) > 0.0) {
         return 0.0;
     }
-    for _ in 0..30 {
+    bisect_positive(f, lo, hi, 30)
+}
+
+/// `steps` bisections of `[lo, hi]` (`f(lo) > 0`, `f(hi)` not), keeping
+/// the end where `f` is positive: returns a `t` with `f(t) > 0`, within
+/// `(hi - lo) / 2^steps` below the first sign change the halvings meet.
+fn bisect_positive(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, steps: u32) -> f64 {
+    for _ in 0..steps {
         let mid = 0.5 * (lo + hi);
         if f(mid) > 0.0 {
             lo = mid;

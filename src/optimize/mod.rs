@@ -336,8 +336,8 @@ const TOLERANCE: f64 = 1e-4;
 /// The engine of every phase: `iterations` times, a global step of all
 /// vertices (a projected Newton step with `newton`, [`newton`], after a
 /// first local sweep; otherwise the preconditioned gradient step of
-/// [`global`]), then a local sweep of every vertex, until `iterations` or convergence (`capped_stop`: see the
-/// test below). `sphere` holds a valid embedding of `tris` (every face
+/// [`global`]), then a local sweep of every vertex, until `iterations` or
+/// convergence (`capped_stop`: see the test below). `sphere` holds a valid embedding of `tris` (every face
 /// positive); `refs` has one entry per face. Every accepted step keeps
 /// every face positive (exact check).
 pub fn optimize_embedding(
