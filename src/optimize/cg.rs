@@ -20,6 +20,11 @@ pub const CHUNK: usize = 4096;
 /// same; the sums go by [`CHUNK`] whatever the split). On the first
 /// iterator of a zip: a zip splits no finer than its finest-grained side.
 pub const MIN_LEN: usize = 1024;
+/// The loops of the global steps over faces that evaluate a face's energy,
+/// gradient or orientation cubic (a few hundred flops each) split no finer
+/// than this: enough work per piece to pay for another thread at the
+/// levels of a few hundred vertices, where [`MIN_LEN`] kept them on one.
+pub const FACE_MIN_LEN: usize = 128;
 
 /// A vector per vertex: what the solver needs of it.
 pub trait Field:

@@ -57,7 +57,7 @@ const CG_TOLERANCE: f64 = 1e-2;
 /// Halvings of the step before the global step gives up.
 const HALVINGS: u32 = 10;
 
-use super::cg::{MIN_LEN, dot, sum};
+use super::cg::{FACE_MIN_LEN, MIN_LEN, dot, sum};
 
 /// Buffers and the state that carries from one step to the next (the
 /// graph Laplacian is the mesh's neighbours, [`FixedMesh::neighbours`]).
@@ -387,7 +387,7 @@ fn fill_face_gradients(
     fg: &mut [[DVec3; 3]],
 ) {
     fe.par_iter_mut()
-        .with_min_len(MIN_LEN)
+        .with_min_len(FACE_MIN_LEN)
         .zip(fg.par_iter_mut())
         .zip(tris.par_iter().zip(refs.par_iter()))
         .for_each(
@@ -473,7 +473,7 @@ pub(super) fn mesh_energy(
     fe: &mut [f64],
 ) -> f64 {
     fe.par_iter_mut()
-        .with_min_len(MIN_LEN)
+        .with_min_len(FACE_MIN_LEN)
         .zip(tris.par_iter().zip(refs.par_iter()))
         .for_each(|(e, (t, r))| *e = face_energy(&t.map(|v| pos[v as usize]), r, w));
     sum(fe)
@@ -493,7 +493,7 @@ pub(super) fn max_step(
 ) -> f64 {
     scratch
         .par_iter_mut()
-        .with_min_len(MIN_LEN)
+        .with_min_len(FACE_MIN_LEN)
         .zip(tris.par_iter())
         .for_each(|(h, t)| {
             let (c0, c1, c2, c3) = cubic(t, pos, dir);
@@ -506,7 +506,7 @@ pub(super) fn max_step(
         .reduce(|| f64::INFINITY, f64::min);
     let brackets = &*scratch;
     tris.par_iter()
-        .with_min_len(MIN_LEN)
+        .with_min_len(FACE_MIN_LEN)
         .zip(brackets.par_iter())
         .filter(|(_, h)| **h / 3.0 <= hi_min)
         .map(|(t, _)| {
@@ -536,7 +536,7 @@ pub(super) fn max_step(
 /// 0, dino's D_A mean 1.257 against 1.222).
 pub(super) fn max_step_within(tris: &[[u32; 3]], pos: &[DVec3], dir: &[DVec3], cap: f64) -> f64 {
     tris.par_iter()
-        .with_min_len(MIN_LEN)
+        .with_min_len(FACE_MIN_LEN)
         .map(|t| {
             let (c0, c1, c2, c3) = full_cubic(t, pos, dir);
             first_root(c0, c1, c2, c3, cap)
@@ -623,7 +623,7 @@ pub(super) fn search(
         let trial_ro: &[DVec3] = trial;
         let accepted = ok
             && accept(mesh_energy(trial_ro, tris, refs, w, fe), t)
-            && tris.par_iter().with_min_len(MIN_LEN).all(|tr| {
+            && tris.par_iter().with_min_len(FACE_MIN_LEN).all(|tr| {
                 let [a, b, c] = tr.map(|v| trial_ro[v as usize]);
                 positive(a, b, c)
             });

@@ -211,7 +211,11 @@ pub fn colour_classes(nb: &Neighbours, vertices: &[u32]) -> Vec<Vec<u32>> {
 }
 
 /// Classes smaller than this move on the calling thread (the same result).
-const PARALLEL_CLASS: usize = 256;
+/// A vertex step costs about a microsecond, so a class of a few dozen
+/// vertices already pays for a second thread: at 256 (until 038e5ce) the
+/// levels of step 5 below about 2000 vertices, which run up to 10
+/// iterations each, swept on one thread.
+const PARALLEL_CLASS: usize = 32;
 
 /// A sweep of [`vertex_step`] over the colour classes in turn, each class
 /// in parallel. Returns the number of moves.
