@@ -110,6 +110,15 @@ impl Energy {
         }
     }
 
+    /// Iterations of the final phase per sweep of [`Options::relax_sweeps`]:
+    /// [`AUTHALIC_ITERATIONS_PER_SWEEP`] for the authalic energy, 1 for the others.
+    pub fn iterations_per_sweep(self) -> u32 {
+        match self {
+            Energy::Authalic => AUTHALIC_ITERATIONS_PER_SWEEP,
+            Energy::Balanced | Energy::Conformal => 1,
+        }
+    }
+
     /// Lower-case name, as the command line and the bindings spell it.
     pub fn name(self) -> &'static str {
         match self {
@@ -119,6 +128,21 @@ impl Energy {
         }
     }
 }
+
+/// The final phase's iterations per sweep with [`Energy::Authalic`]: its
+/// area term, held by an angle barrier of weight 0.01, takes more Newton
+/// iterations to spread the area of long parts than the other energies
+/// take to converge.
+///
+/// Measured with `energy_study --weight 0.99 --newton --rotate 4 --iterations N`
+/// (medians of five maps; the largest of the five in brackets), at 4, 8
+/// and 12 iterations: the log-area std of dino 0.260 (0.339), 0.130
+/// (0.169) and 0.117 (0.135), cactus 0.205, 0.190 and 0.182, cheburashka
+/// 0.062, 0.055 and 0.054, homer 0.051, 0.048 and 0.047 (blobby, fandisk,
+/// nefertiti and spot within 0.001: their final phase converges before 8).
+/// The D_A mean rises (homer 12.5, 16.9 and 18.8; cheburashka 8.5, 11.5
+/// and 12.4), and nefertiti's map took 2.85 s against 2.51 s at 4.
+pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 3;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
@@ -144,11 +168,12 @@ pub struct Options {
     /// `energy.area_weight()`; `Some(w)` with `w` in [0, 1] (0: angles only,
     /// 1: area only, still with a small angle term that keeps triangles healthy).
     pub area_weight: Option<f64>,
-    /// After step 5: iterations of the optimizer's final phase on the full
-    /// mesh (each a global, preconditioned step over all vertices, then a
-    /// local sweep, until the energy gains less than 1e-4 of itself), then
-    /// local sweeps around crushed faces. Default 4; 0: no final phase (the
-    /// levels of step 5 are still optimized).
+    /// After step 5: sweeps of the optimizer's final phase on the full mesh,
+    /// each one iteration (a global step over all vertices, then a local
+    /// sweep), three with `Energy::Authalic`
+    /// ([`AUTHALIC_ITERATIONS_PER_SWEEP`]), until the energy gains less than
+    /// 1e-4 of itself; then local sweeps around crushed faces. Default 4;
+    /// 0: no final phase (the levels of step 5 are still optimized).
     pub relax_sweeps: u32,
     /// The final phase takes projected Newton steps of all vertices
     /// ([`crate::optimize::newton`]) instead of preconditioned gradient
@@ -190,6 +215,13 @@ impl Options {
     /// The weight of area against angles that the optimizer uses.
     pub fn effective_area_weight(&self) -> f64 {
         self.area_weight.unwrap_or(self.energy.area_weight())
+    }
+
+    /// The iterations of the final phase: `relax_sweeps` times the energy's
+    /// [`Energy::iterations_per_sweep`].
+    pub fn final_iterations(&self) -> u32 {
+        self.relax_sweeps
+            .saturating_mul(self.energy.iterations_per_sweep())
     }
 
     /// Whether the final phase takes projected Newton steps: with `newton`,

@@ -370,7 +370,7 @@ fn curvature_method(
         tris,
         &OptimizeOptions {
             area_weight: opts.effective_area_weight(),
-            iterations: opts.relax_sweeps,
+            iterations: opts.final_iterations(),
             newton: opts.final_newton(),
             ..OptimizeOptions::default()
         },

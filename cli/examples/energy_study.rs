@@ -7,8 +7,8 @@
 //! A weight sets `Options::area_weight` on the default (balanced) energy, so
 //! its final phase takes gradient steps unless `--newton` is given; the
 //! conformal and authalic energies take Newton steps (`Options::final_newton`),
-//! so their maps are those of `--weight 0 --newton` and `--weight 0.99
-//! --newton`.
+//! and the authalic one three iterations per sweep, so their maps are those
+//! of `--weight 0 --newton` and `--weight 0.99 --newton --iterations 12`.
 //!
 //! `--subdivide N` refines every mesh N times by 1-to-4 midpoint
 //! subdivision before mapping (the same shape with 4^N times the faces:

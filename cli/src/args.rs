@@ -66,7 +66,8 @@ pub struct MapArgs {
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     pub area_weight: Option<f64>,
 
-    /// After step 5: iterations of the optimizer's final phase on the full mesh; 0: none
+    /// After step 5: sweeps of the optimizer's final phase on the full mesh, each one iteration
+    /// (three with --energy authalic); 0: none
     #[arg(long, value_name = "N", default_value_t = Options::default().relax_sweeps)]
     pub relax_sweeps: u32,
 

@@ -80,10 +80,12 @@ fn energies_and_area_weights_are_accepted_and_reported() {
             rep["optimize_levels"].is_u64() && rep["optimize_iterations"].is_u64(),
             "{what}: {rep}"
         );
-        // the default relax_sweeps (4) bounds the iterations of the final phase
+        // the default relax_sweeps (4) bounds the iterations of the final
+        // phase: one per sweep, three with the authalic energy
         let iterations = rep["optimize_iterations"].as_u64().unwrap();
+        let per_sweep = if energy == "authalic" { 3 } else { 1 };
         assert!(
-            iterations <= u64::from(spherize::Options::default().relax_sweeps),
+            iterations <= per_sweep * u64::from(spherize::Options::default().relax_sweeps),
             "{what}: {iterations}"
         );
         assert_eq!(r["options"]["relax_sweeps"], 4, "{what}");

@@ -22,7 +22,7 @@ use spherize_cli::io::{ReadOptions, read_mesh};
 use spherize_cli::targets::{AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES, authalic};
 
 /// The meshes whose targets are met, per energy; the others are open gaps
-/// of the issue (cactus and dino: log-area std).
+/// of the issue (log-area std: cactus and dino balanced, cactus authalic).
 const BALANCED_MET: [&str; 6] = [
     "blobby",
     "cheburashka",
@@ -31,8 +31,17 @@ const BALANCED_MET: [&str; 6] = [
     "nefertiti",
     "spot",
 ];
-/// The same six meshes today.
-const AUTHALIC_MET: [&str; 6] = BALANCED_MET;
+/// The same six and dino (since the authalic energy's final phase takes
+/// three iterations per sweep, `options::AUTHALIC_ITERATIONS_PER_SWEEP`).
+const AUTHALIC_MET: [&str; 7] = [
+    "blobby",
+    "cheburashka",
+    "dino",
+    "fandisk",
+    "homer",
+    "nefertiti",
+    "spot",
+];
 const CONFORMAL_MET: [&str; 3] = ["blobby", "fandisk", "spot"];
 
 #[test]

@@ -418,8 +418,9 @@ def map(
     - ``iterations``: flattening iterations per round (default 1000);
       ``dist``: the flattening threshold (> 0, default 1e-4);
       ``curvature``: ``"ks"`` (default) or ``"k"``; ``max_rounds`` (default 20);
-      ``relax_sweeps`` (iterations of the optimizer's final phase on the full mesh;
-      0: none; default 4); ``alexa_iterations``.
+      ``relax_sweeps`` (sweeps of the optimizer's final phase on the full mesh,
+      each one iteration, three with ``energy="authalic"``; 0: none; default 4);
+      ``alexa_iterations``.
     - ``energy``: what the optimizer of the sphere embedding minimizes:
       ``"balanced"`` (default; area and angles, area weight 0.77), ``"conformal"``
       (angles only, 0) or ``"authalic"`` (area, 0.99), or an `Energy`.

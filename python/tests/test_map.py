@@ -153,8 +153,10 @@ def test_options_are_accepted(options):
     assert isinstance(report.optimize_levels, int) and isinstance(report.optimize_iterations, int)
     if options.get("err") != 0:  # with no simplification there are no levels of step 5
         assert report.optimize_levels > 0
-    # relax_sweeps (default 4) bounds the iterations of the final phase; 0 (NO_RELAX): none
-    assert report.optimize_iterations <= options.get("relax_sweeps", 4)
+    # relax_sweeps (default 4) bounds the iterations of the final phase, one
+    # per sweep and three with the authalic energy; 0 (NO_RELAX): none
+    per_sweep = 3 if energy == spherize.Energy.AUTHALIC else 1
+    assert report.optimize_iterations <= per_sweep * options.get("relax_sweeps", 4)
     if options.get("err") == 0:
         assert report.collapses == 0
     if options.get("relax_sweeps") == 0:

@@ -48,8 +48,10 @@ const TURNS: u32 = 4;
 /// The energies of the turned maps: the two whose targets were met with
 /// small margins (the conformal one's are met by a factor of 1.5 or more).
 const TURNED: [Energy; 2] = [Energy::Balanced, Energy::Authalic];
-/// The final phase with Newton steps (`Options::newton`), and its iterations.
-const NEWTON_SWEEPS: u32 = 12;
+/// The final phase with Newton steps (`Options::newton`), and its iterations
+/// (`relax_sweeps` is this over the energy's iterations per sweep: 4 for
+/// the authalic energy, whose default map then runs as many).
+const NEWTON_ITERATIONS: u32 = 12;
 
 struct Run {
     result: Result<Distortion, Error>,
@@ -67,7 +69,7 @@ struct Row {
     /// run of `runs`, not repeated.
     energies: Vec<Option<Run>>,
     /// Real meshes only: each of ENERGIES with Newton steps in the final
-    /// phase and NEWTON_SWEEPS iterations.
+    /// phase and NEWTON_ITERATIONS iterations.
     newton: Vec<Run>,
     /// Real meshes only: per energy of TURNED, its maps of the mesh turned
     /// by 1 to TURNS millionths of a radian.
@@ -198,7 +200,7 @@ fn main() {
                 let o = Options {
                     energy,
                     newton: true,
-                    relax_sweeps: NEWTON_SWEEPS,
+                    relax_sweeps: NEWTON_ITERATIONS / energy.iterations_per_sweep(),
                     ..opts
                 };
                 let run = timed(&mesh, &o);
@@ -621,7 +623,11 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
             "\n## The final phase with Newton steps\n\nThe same runs with `Options::newton` \
              (`SPHERIZE_FLAG_NEWTON`, `--newton`): the final phase takes projected Newton steps \
              of all vertices instead of preconditioned gradient steps, here with \
-             {NEWTON_SWEEPS} iterations (`relax_sweeps`; the default is 4). Same columns as above.\n"
+             {NEWTON_ITERATIONS} iterations (`relax_sweeps` {NEWTON_ITERATIONS}, and {} for the \
+             authalic energy, which takes {} iterations per sweep; the default is 4 sweeps). \
+             Same columns as above.\n",
+            NEWTON_ITERATIONS / Energy::Authalic.iterations_per_sweep(),
+            Energy::Authalic.iterations_per_sweep()
         );
         metrics_table(&mut s, &real, &Row::newton);
         let _ = writeln!(s, "\nThe targets, with these runs:\n\n```");
