@@ -52,6 +52,8 @@ pub mod normalize;
 #[doc(hidden)]
 pub mod optimize;
 #[doc(hidden)]
+pub mod order;
+#[doc(hidden)]
 pub mod progressive;
 /// Random meshes and corruptions of the campaigns (`tests/campaign.rs`).
 #[doc(hidden)]

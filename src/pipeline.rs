@@ -4,6 +4,7 @@
 //! |---|---|
 //! | validation and connectivity | [`crate::mesh`] |
 //! | 1. PCA pose/size normalization | [`crate::normalize`] |
+//! | large meshes (from 131,072 vertices): steps 2 to 5 and the final phase in a spatial order | [`crate::order`] |
 //! | 2. quadric simplification bounded by Hausdorff `Err` | [`crate::simplify`] (collapses recorded in [`crate::progressive`]) |
 //! | 3. curvature-driven flattening, `It` iterations, PCA again | [`crate::flatten`], [`crate::normalize`] |
 //! | 4. visibility check, projection (eq. 4), fallback | [`crate::visibility`] |
@@ -27,6 +28,7 @@ use crate::metrics;
 use crate::normalize::{Pose, pca_normalize};
 use crate::optimize::{OptimizeOptions, Threads, optimize};
 use crate::options::{Method, Options};
+use crate::order::SpatialOrder;
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
 use crate::reinsert::{
@@ -145,17 +147,44 @@ fn map_mesh(
     let pose = pca_normalize(&mut normalized, Some(&referenced));
     report.time_normalize = t.elapsed().as_secs_f64();
 
+    // Vertices used by no face: the radial projection of their normalized position.
+    let unreferenced: Vec<(u32, DVec3)> = mesh
+        .unreferenced()
+        .iter()
+        .map(|&v| {
+            let p = normalized[v as usize];
+            let on = if p.length_squared() > 0.0 {
+                p.normalize()
+            } else {
+                DVec3::Z
+            };
+            (v, on)
+        })
+        .collect();
     let mut sphere = match opts.method {
-        Method::Curvature => curvature_method(
-            mesh,
-            &normalized,
-            &tris,
-            &pose,
-            opts,
-            threads,
-            progress,
-            &mut report,
-        )?,
+        // Large meshes in a spatial order (the map put back in the input's).
+        Method::Curvature => match SpatialOrder::of(&normalized, &tris, threads) {
+            None => curvature_method(
+                mesh,
+                &normalized,
+                &tris,
+                &pose,
+                opts,
+                threads,
+                progress,
+                &mut report,
+            )?,
+            Some(mut order) => {
+                let (p, t) = (order.positions(&normalized), order.triangles(&tris));
+                // The copy is what the stages read; the original positions
+                // were only needed for it (the unreferenced are placed).
+                drop(normalized);
+                order.forget_rank();
+                let s = curvature_method(mesh, &p, &t, &pose, opts, threads, progress, &mut report)
+                    .map_err(|e| order.rename(e))?;
+                order.restore(&s)
+            }
+        },
         Method::Alexa => {
             progress.report(Stage::Baseline, 0.0)?;
             baselines::alexa::alexa(&normalized, &tris, opts, progress)?
@@ -165,14 +194,8 @@ fn map_mesh(
             baselines::radial::radial(&normalized, &tris)?
         }
     };
-    // Vertices used by no face: the radial projection of their normalized position.
-    for &v in mesh.unreferenced() {
-        let p = normalized[v as usize];
-        sphere[v as usize] = if p.length_squared() > 0.0 {
-            p.normalize()
-        } else {
-            DVec3::Z
-        };
+    for &(v, p) in &unreferenced {
+        sphere[v as usize] = p;
     }
 
     let t = Instant::now();

@@ -186,3 +186,46 @@ fn unreferenced_vertices_only_with_the_option() {
     assert!((out.sphere.last().unwrap().length() - 1.0).abs() < 1e-12);
     assert_bijective(s.name, &out.sphere, &s.triangles, 1);
 }
+
+/// From `order::SPATIAL_ORDER_FROM` vertices on, steps 2 to 5 and the final
+/// phase run on a copy of the mesh in a spatial order, and the map comes
+/// back in the input's numbering: certified there (the faces as given),
+/// the same bit for bit on 1 and 2 threads, and a vertex no face uses (put
+/// first, so that every other index moves) at the radial projection of its
+/// normalized position, as below that size.
+#[test]
+fn a_large_mesh_maps_in_a_spatial_order_and_comes_back_in_the_input_numbering() {
+    let mut s = shapes::noisy_blob(7);
+    assert!(s.positions.len() >= spherize::order::SPATIAL_ORDER_FROM);
+    s.positions.insert(0, DVec3::new(0.0, 0.0, 0.0));
+    for t in &mut s.triangles {
+        *t = t.map(|v| v + 1);
+    }
+    let opts = |threads| Options {
+        threads,
+        ignore_unreferenced: true,
+        ..Options::default()
+    };
+    let one = run(&s, &opts(1));
+    assert_bijective(s.name, &one.sphere[1..], &shift_back(&s.triangles), 1);
+    assert_eq!(
+        one.sphere[0],
+        DVec3::Z,
+        "the unreferenced vertex at the origin"
+    );
+    assert_eq!(one.report.unreferenced_vertices, 1);
+    assert_eq!(one.report.flipped_faces, 0);
+    let two = run(&s, &opts(2));
+    let bits = |v: &[DVec3]| -> Vec<[u64; 3]> {
+        v.iter().map(|p| p.to_array().map(f64::to_bits)).collect()
+    };
+    assert!(
+        bits(&one.sphere) == bits(&two.sphere),
+        "1 and 2 threads differ"
+    );
+}
+
+/// The faces over vertices 1.. renumbered from 0.
+fn shift_back(t: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    t.iter().map(|f| f.map(|v| v - 1)).collect()
+}
