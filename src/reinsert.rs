@@ -902,13 +902,16 @@ fn optimize_current_level(
 ) {
     // The level's faces first (the centring and the re-embedding move
     // vertices only): the centring then visits them alone.
-    let sub = pm.extract();
+    let mut sub = pm.extract();
     if opts.mobius {
         stats.centrings += mobius_center(pm, &sub.faces, sphere, work, threads) as u64;
     }
     renew(pm, sphere, shape, opts, work, stats, threads);
     stats.levels += 1;
     let refs = level_refs(pm, &sub, shape, work, min_angle, opts.term_weights, threads);
+    // The optimizer needs the level's vertices and faces only (8 bytes a
+    // face and 4 a vertex of the mesh less at its peak).
+    (sub.local, sub.faces) = (Vec::new(), Vec::new());
     stats.moves += optimize_level(&sub, sphere, &refs, w, opts, threads);
 }
 

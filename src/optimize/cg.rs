@@ -94,10 +94,12 @@ fn chunk_dot<V: Field>(x: &[V], y: &[V]) -> f64 {
     x.iter().zip(y).map(|(u, v)| u.dot(*v)).sum::<f64>()
 }
 
-/// The solver's work vectors (one entry per vertex each).
+/// The solver's work vectors (one entry per vertex each). The
+/// preconditioned residual is not stored: [`solve`] applies the
+/// preconditioner where it needs it (a vector per vertex less: 19 MB for
+/// the final phase at 799,506 vertices).
 pub struct Buffers<V> {
     r: Vec<V>,
-    z: Vec<V>,
     p: Vec<V>,
     ap: Vec<V>,
 }
@@ -106,7 +108,6 @@ impl<V: Field> Buffers<V> {
     pub fn new(n: usize, zero: V) -> Self {
         Buffers {
             r: vec![zero; n],
-            z: vec![zero; n],
             p: vec![zero; n],
             ap: vec![zero; n],
         }
@@ -116,7 +117,7 @@ impl<V: Field> Buffers<V> {
     /// [`solve`] writes every entry of each before it reads one, so what
     /// they held before a solve does not matter.
     pub fn spare(&mut self) -> (&mut [V], &mut [V]) {
-        (&mut self.r, &mut self.z)
+        (&mut self.r, &mut self.ap)
     }
 }
 
@@ -133,20 +134,19 @@ pub fn solve<V: Field>(
     iterations: usize,
     tolerance: f64,
 ) {
-    let Buffers { r, z, p, ap } = bufs;
+    let Buffers { r, p, ap } = bufs;
     apply(x, ap);
     let bnorm = dot(b, b).sqrt();
+    // p starts as the preconditioned residual z, so r . z is r . p.
     r.par_iter_mut()
         .with_min_len(MIN_LEN)
-        .zip(z.par_iter_mut())
         .zip(p.par_iter_mut())
         .enumerate()
-        .for_each(|(v, ((r, z), p))| {
+        .for_each(|(v, (r, p))| {
             *r = b[v] - ap[v];
-            *z = precondition(v, *r);
-            *p = *z;
+            *p = precondition(v, *r);
         });
-    let (mut rz, mut rr) = (dot(r, z), dot(r, r));
+    let (mut rz, mut rr) = (dot(r, p), dot(r, r));
     for _ in 0..iterations {
         if !(rr.sqrt() > tolerance * bnorm) {
             break;
@@ -159,27 +159,27 @@ pub fn solve<V: Field>(
         let alpha = rz / pap;
         // The update and the two dot products of the new residual in one
         // pass, chunk by chunk: each chunk's sums are those of [`dot`] (the
-        // same terms in the same order), so the values are the same.
+        // same terms in the same order, `z` the preconditioned residual),
+        // so the values are the same.
         let (p_ro, ap_ro) = (&*p, &*ap);
+        let precondition = &precondition;
         let partial: Vec<(f64, f64)> = x
             .par_chunks_mut(CHUNK)
             .zip(r.par_chunks_mut(CHUNK))
-            .zip(z.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, ((xs, rs), zs))| {
+            .map(|(c, (xs, rs))| {
                 let base = c * CHUNK;
-                for (i, ((x, r), z)) in xs
-                    .iter_mut()
-                    .zip(rs.iter_mut())
-                    .zip(zs.iter_mut())
-                    .enumerate()
-                {
+                for (i, (x, r)) in xs.iter_mut().zip(rs.iter_mut()).enumerate() {
                     let v = base + i;
                     *x += p_ro[v] * alpha;
                     *r -= ap_ro[v] * alpha;
-                    *z = precondition(v, *r);
                 }
-                (chunk_dot(rs, zs), chunk_dot(rs, rs))
+                let rz = rs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| r.dot(precondition(base + i, *r)))
+                    .sum::<f64>();
+                (rz, chunk_dot(rs, rs))
             })
             .collect();
         let rz_next: f64 = partial.iter().map(|s| s.0).sum();
@@ -188,8 +188,9 @@ pub fn solve<V: Field>(
         rz = rz_next;
         p.par_iter_mut()
             .with_min_len(MIN_LEN)
-            .zip(z.par_iter())
-            .for_each(|(p, z)| *p = *z + *p * beta);
+            .zip(r.par_iter())
+            .enumerate()
+            .for_each(|(v, (p, r))| *p = precondition(v, *r) + *p * beta);
     }
 }
 

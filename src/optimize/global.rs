@@ -72,7 +72,10 @@ pub struct Global {
     /// direction of the step and the trial positions of its line search
     /// ([`Buffers::spare`]: 48 bytes per vertex fewer than vectors of their own).
     cg: Buffers<DVec3>,
-    /// One length per vertex ([`clip_direction`]).
+    /// One length per vertex ([`clip_direction`]) when the mesh has
+    /// fewer faces than vertices (vertices used by no face); otherwise
+    /// empty, and the step measures the lengths in `fe`, which holds
+    /// nothing it needs between the energies and the step bound.
     lens: Vec<f64>,
     /// How far the next step may move a vertex (nearly radians; at most
     /// [`MAX_MOVE`]): 4 times the largest move of the last step when it
@@ -91,7 +94,11 @@ impl Global {
             x: z.clone(),
             g: z,
             cg: Buffers::new(n, DVec3::ZERO),
-            lens: vec![0.0; n],
+            lens: if tris.len() >= n {
+                Vec::new()
+            } else {
+                vec![0.0; n]
+            },
             reach: f64::INFINITY,
         }
     }
@@ -156,7 +163,12 @@ impl Global {
             .zip(self.x.par_iter())
             .zip(pos.par_iter())
             .for_each(|((d, x), q)| *d = -(*x - x.dot(*q) * *q));
-        clip_direction(dir, &mut self.lens);
+        let lens = if self.fe.len() >= dir.len() {
+            &mut self.fe[..dir.len()]
+        } else {
+            &mut self.lens[..]
+        };
+        clip_direction(dir, lens);
         let reach = self.reach.min(MAX_MOVE);
         let t0 = reach / longest(dir);
         freeze_blocking(mesh, pos, dir, t0);
