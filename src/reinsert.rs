@@ -69,8 +69,9 @@
 //! After each split, `kept` and `removed` move toward their mean-value
 //! targets (guarded line searches; `neighbours` of `removed`'s ring can
 //! move too, off by default). Each time the level has grown by
-//! `level_ratio` (2; `coarse_ratio` = 1.25 below `coarse_below` = 8000
-//! vertices), after a Möbius centring (see [`mobius_center`]), the
+//! `coarse_ratio` (1.25) below `coarse_below` = 8000 vertices, and above
+//! at `n / level_ratio^k` vertices (`level_ratio` 2, `n` the full mesh's:
+//! [`fine_level_after`]), after a Möbius centring (see [`mobius_center`]), the
 //! optimizer ([`crate::optimize::optimize_embedding`]) runs on the whole
 //! level: `level_sweeps` iterations of a global step and a local sweep,
 //! and more on small levels (up to 10, for at most 20000 vertex visits),
@@ -139,8 +140,9 @@ pub struct ReinsertOptions {
     /// its descendants into a cluster that shrinks geometrically).
     pub move_kept: bool,
     /// Sweeps of the optimizer ([`crate::optimize::sweep_classes`]: a Newton step
-    /// of the energy per vertex) over every alive vertex each time the
-    /// number of alive vertices has grown by `level_ratio` (0: none).
+    /// of the energy per vertex) over every alive vertex at the levels of
+    /// `n / level_ratio^k` vertices (`n` the full mesh's, `k >= 1`; see
+    /// [`fine_level_after`]) from `coarse_below` on (0: none).
     pub level_sweeps: u32,
     pub level_ratio: f64,
     /// Levels below `coarse_below` vertices are optimized each time they
@@ -491,13 +493,13 @@ pub fn reinsert_with(
     // Small levels are optimized more often (every coarse_ratio): they are
     // cheap, and where a long thin part is laid out before its rings crowd.
     let coarse_ratio = opts.coarse_ratio.clamp(1.01, ratio);
+    let full = work.alive.len() + pm.collapses().len();
     let grow = |m: usize| {
-        m as f64
-            * if m < opts.coarse_below {
-                coarse_ratio
-            } else {
-                ratio
-            }
+        if m < opts.coarse_below {
+            m as f64 * coarse_ratio
+        } else {
+            fine_level_after(m, full, ratio)
+        }
     };
     let mut next_level = grow(work.alive.len());
     // The levels keep at least a little area term: with angles alone a long
@@ -676,6 +678,41 @@ pub fn reinsert_with(
     }
     progress.report(Stage::Reinsert, 1.0)?;
     Ok(stats)
+}
+
+/// The size of the next fine level after one of `m` vertices, on the way
+/// to the full mesh of `full` vertices: the least `full / ratio^k` (`k >=
+/// 1`) above `m`, or infinity when `m` is at least `full / ratio` (the
+/// final phase comes next).
+///
+/// Counted down from the full mesh (until c3ec426 the fine levels were
+/// counted up from the coarse ones, `m * ratio`), so that the last level
+/// is always half the mesh: before, it fell anywhere from half to all of
+/// it, and its optimizer's buffers (about 370 bytes per vertex) set the
+/// library's peak. Measured at 799,506 vertices (`bench_pipeline
+/// --subdivide 2 --repeat 1 --stage-memory`): the last level 399,753
+/// vertices instead of 554,816, the library peak 491 MB against 545-549
+/// (now step 2's), step 5 466 MB against about 546. The maps: with
+/// `energy_study --rotate 4` on nefertiti (levels of 12,492 and 24,985
+/// vertices instead of 16,558 and 33,116; medians of five maps), the
+/// balanced log-area std 0.228 against 0.226 and D_A mean 0.5683
+/// against 0.5662 (largest 0.5737 against 0.5751), the authalic
+/// log-area std 0.025 as before, the conformal D_A mean 0.0603 against
+/// 0.0613; with `--subdivide 1 --rotate 2` (medians of three maps) the
+/// balanced D_A mean of cheburashka 0.953 against 0.922 and homer 0.801
+/// against 0.776 (log-area std 0.420 against 0.414, 0.542 against
+/// 0.537), fandisk and nefertiti within 0.006, the authalic log-area
+/// std within 0.001; the meshes under 16,000 vertices have no fine level
+/// and keep their maps.
+fn fine_level_after(m: usize, full: usize, ratio: f64) -> f64 {
+    if !ratio.is_finite() {
+        return f64::INFINITY;
+    }
+    let mut t = full as f64;
+    while t / ratio > m as f64 {
+        t /= ratio;
+    }
+    if t >= full as f64 { f64::INFINITY } else { t }
 }
 
 /// The centroid of a cluster of input area `a` and area-weighted sum of
