@@ -9,23 +9,22 @@
 //! depend on how far apart in memory neighbours are, and a mesh whose
 //! numbering has nothing to do with its geometry (written by a tool that
 //! renumbers, or shuffled) maps far slower. Measured with
-//! `scripts/bench_compare.sh -r 20a7ad2 -n 2 -- n800.obj n800_rand.obj
+//! `scripts/bench_compare.sh -r 20a7ad2 -n 2 -- n800.obj n800_shuf.obj
 //! --repeat 1` (AMD EPYC, 2 threads; the files are nefertiti refined twice,
-//! 799,506 vertices, written by `bench_pipeline --subdivide 2 --save`, and
-//! the same with its vertices and faces shuffled): as the refinement
-//! numbers it, 18.05 s against 19.54 s before (medians; ratio 0.924);
-//! shuffled, 20.02 s against 29.99 s (0.668; its final phase 5.0-5.1 s
-//! against 10.3-11.0 s). The library's memory rises by the sorted copy of
-//! the faces and the two numberings (the positions' copy replaces the
-//! normalized positions): shuffled, 506-510 MB against 483-484 MB; as
-//! numbered, 574-577 MB against 508-510 MB, the rest of the difference
-//! the size of step 5's last optimized level, which depends on the
-//! hierarchy. Below [`SPATIAL_ORDER_FROM`] vertices the order matters
-//! much less (nefertiti itself, 49,971 vertices, `bench_pipeline --repeat
-//! 3`, three runs each: 1.23 to 1.24 s as read, 1.22 to 1.25 s sorted
-//! beforehand, 1.31 to 1.38 s shuffled) and the mesh is mapped as it
-//! comes, so that the maps of smaller meshes are those of the releases
-//! before this one.
+//! 799,506 vertices, written by `bench_pipeline --subdivide 2 --save
+//! n800.obj`, and the same with `--shuffle 1`, its vertices and faces
+//! renumbered at random), at 2747e79 (so with the memory and level changes
+//! after this one): as the refinement numbers it, 19.12 s against 19.89 s
+//! (medians; ratio 0.962); shuffled, 21.2 s against 33.1 s (0.640; its
+//! final phase 4.8-6.5 s against 11.2-14.5 s). The sorted copy of the
+//! faces and the two numberings cost about 30 MB at that size (the
+//! positions' copy replaces the normalized positions). Below
+//! [`SPATIAL_ORDER_FROM`] vertices the order matters much less
+//! (nefertiti itself, 49,971 vertices: `bench_pipeline --shuffle 1` took
+//! 1.576 s against 1.409 s as read, one run of 3 repeats each) and the
+//! mesh is mapped as it comes, so
+//! that the maps of smaller meshes are those of the releases before this
+//! one.
 //!
 //! The order depends on the positions and on the input's numbering only
 //! through ties (equal codes, faces with the same first vertex, broken by

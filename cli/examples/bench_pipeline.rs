@@ -1,7 +1,7 @@
 //! Benchmark of the default method, end to end, with the time of every stage
 //! and the peak memory of the process, so that the slow stage is plain.
 //!
-//!     cargo run --release -p spherize-cli --example bench_pipeline -- [MESH ...] [--subdivide N] [--repeat R] [--threads T]
+//!     cargo run --release -p spherize-cli --example bench_pipeline -- [MESH ...] [--subdivide N] [--shuffle SEED] [--repeat R] [--threads T]
 //!
 //! Without a mesh it runs ../shared/meshes/nefertiti.obj (49,971 vertices).
 //! `--subdivide N` refines every mesh N times by 1-to-4 midpoint subdivision
@@ -11,6 +11,10 @@
 //! prints (to stderr) each stage's peak of the library's resident memory,
 //! sampled every 2 ms by a thread of the benchmark (so a peak shorter than
 //! that can be missed; the "library MB" column cannot miss one).
+//! `--shuffle SEED` renumbers the vertices and reorders the faces of every
+//! (refined) mesh by a seeded random permutation before mapping or saving
+//! it: the same surface with a numbering unrelated to its geometry (the
+//! case `src/order.rs` is for).
 //! `--save PATH` writes the (refined) mesh to PATH (OBJ or PLY, 17
 //! significant digits) instead of mapping it: the input of
 //! scripts/cli_overhead.sh. Peak memory is
@@ -135,6 +139,38 @@ impl StageMemory {
     }
 }
 
+/// A random permutation of `0..n` (Fisher-Yates).
+fn permutation(rng: &mut spherize::random::Rng, n: usize) -> Vec<u32> {
+    let mut p: Vec<u32> = (0..n as u32).collect();
+    for i in (1..n).rev() {
+        p.swap(i, rng.below(i + 1));
+    }
+    p
+}
+
+/// The mesh with its vertices renumbered and its faces reordered at random.
+fn shuffled(
+    positions: Vec<glam::DVec3>,
+    triangles: Vec<[u32; 3]>,
+    seed: u64,
+) -> (Vec<glam::DVec3>, Vec<[u32; 3]>) {
+    let mut rng = spherize::random::Rng::new(seed);
+    // new vertex i is old vertex old[i]
+    let old = permutation(&mut rng, positions.len());
+    let mut new_of = vec![0u32; old.len()];
+    for (i, &o) in old.iter().enumerate() {
+        new_of[o as usize] = i as u32;
+    }
+    let faces = permutation(&mut rng, triangles.len());
+    (
+        old.iter().map(|&o| positions[o as usize]).collect(),
+        faces
+            .iter()
+            .map(|&f| triangles[f as usize].map(|v| new_of[v as usize]))
+            .collect(),
+    )
+}
+
 fn main() {
     let mut meshes = Vec::new();
     let mut levels = 0;
@@ -142,6 +178,7 @@ fn main() {
     let mut threads = 0;
     let mut stage_memory = false;
     let mut save: Option<PathBuf> = None;
+    let mut shuffle: Option<u64> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -164,6 +201,13 @@ fn main() {
                     .expect("--threads T")
             }
             "--stage-memory" => stage_memory = true,
+            "--shuffle" => {
+                shuffle = Some(
+                    args.next()
+                        .and_then(|s| s.parse().ok())
+                        .expect("--shuffle SEED"),
+                )
+            }
             "--save" => save = Some(PathBuf::from(args.next().expect("--save PATH"))),
             _ => meshes.push(PathBuf::from(a)),
         }
@@ -190,6 +234,9 @@ fn main() {
         let (mut positions, mut triangles) = (m.positions, m.triangles);
         for _ in 0..levels {
             triangles = spherize::shapes::subdivide(&mut positions, &triangles);
+        }
+        if let Some(seed) = shuffle {
+            (positions, triangles) = shuffled(positions, triangles, seed);
         }
         if let Some(out) = &save {
             if let Err(e) = spherize_cli::io::write_mesh(out, &positions, &triangles, None, "") {
