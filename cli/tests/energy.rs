@@ -83,7 +83,11 @@ fn energies_and_area_weights_are_accepted_and_reported() {
         // the default relax_sweeps (4) bounds the iterations of the final
         // phase: one per sweep, three with the authalic energy
         let iterations = rep["optimize_iterations"].as_u64().unwrap();
-        let per_sweep = if energy == "authalic" { 3 } else { 1 };
+        let per_sweep = if energy == "authalic" {
+            u64::from(spherize::Energy::Authalic.iterations_per_sweep())
+        } else {
+            1
+        };
         assert!(
             iterations <= per_sweep * u64::from(spherize::Options::default().relax_sweeps),
             "{what}: {iterations}"
