@@ -183,6 +183,18 @@ impl Weights {
         }
     }
 
+    /// The angle term `f(m)` alone: [`Weights::angle_term`]'s value, bit
+    /// for bit.
+    #[inline(always)]
+    fn angle_value(&self, m: f64) -> f64 {
+        let excess = m - 1.0;
+        let plain = m + self.square * excess * excess;
+        if self.log == 0.0 {
+            return plain;
+        }
+        (1.0 - self.log) * plain + self.log * (1.0 + m.ln())
+    }
+
     /// The angle term `f(m)` and its first and second derivatives (see
     /// the module notes).
     #[inline]
@@ -382,7 +394,7 @@ fn parts(p: &[DVec3; 3], r: &FaceRef) -> Option<Parts> {
 }
 
 /// The [`Parts`] of the face `(q, o.a, o.b)`.
-#[inline]
+#[inline(always)]
 fn parts_at(q: DVec3, o: &Opposite, r: &FaceRef) -> Option<Parts> {
     let e = [o.b - o.a, q - o.b, o.a - q];
     let n = e[2].cross(-e[1]);
@@ -429,7 +441,7 @@ struct Terms {
     chord_share: f64,
 }
 
-#[inline]
+#[inline(always)]
 fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
     let len = q.n.length();
     let chord = 0.5 * len;
@@ -503,17 +515,28 @@ impl Terms {
 /// positively oriented or has no area.
 #[inline]
 pub fn face_energy(p: &[DVec3; 3], r: &FaceRef, w: Weights) -> f64 {
-    parts(p, r)
-        .and_then(|q| terms(q, r, w))
-        .map_or(f64::INFINITY, |t| t.energy)
+    parts(p, r).map_or(f64::INFINITY, |q| energy_value(&q, r, w))
 }
 
 /// [`face_energy`] of the face `(q, o.a, o.b)`.
 #[inline]
 pub fn face_energy_at(q: DVec3, o: &Opposite, r: &FaceRef, w: Weights) -> f64 {
-    parts_at(q, o, r)
-        .and_then(|p| terms(p, r, w))
-        .map_or(f64::INFINITY, |t| t.energy)
+    parts_at(q, o, r).map_or(f64::INFINITY, |p| energy_value(&p, r, w))
+}
+
+/// The energy of [`terms`] alone, the same value bit for bit (the same
+/// operations in the same order), without what the derivatives need: the
+/// line searches evaluate the energy far more often than its gradient.
+#[inline(always)]
+fn energy_value(q: &Parts, r: &FaceRef, w: Weights) -> f64 {
+    let chord = 0.5 * q.n.length();
+    let target = FOUR_PI * r.share;
+    let sph = spherical_area(q.num, q.den);
+    let growth = (1.0 - w.chord) * sph + w.chord * chord;
+    let (m, a) = (q.c / (4.0 * chord), 0.5 * (growth / target + target / sph));
+    r.angle_weight * w.angle * w.angle_value(m)
+        + r.area_weight * w.area * a
+        + r.share * w.product * m * a
 }
 
 /// The energy of a face and its (Euclidean) gradient with respect to each
@@ -671,7 +694,10 @@ mod tests {
                 ..Weights::from_area_weight(w)
             };
             let (e, g) = face_gradient(&p, &r, w).unwrap();
-            assert!((e - face_energy(&p, &r, w)).abs() < 1e-14);
+            // The energy alone (the line searches') is the gradient's, bit for bit.
+            assert_eq!(e.to_bits(), face_energy(&p, &r, w).to_bits());
+            let o = Opposite::new(p[1], p[2], &r);
+            assert_eq!(e.to_bits(), face_energy_at(p[0], &o, &r, w).to_bits());
             for i in 0..3 {
                 for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
                     let h = 1e-6;
