@@ -97,6 +97,10 @@
 /**
  * `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
  * step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.77).
+ * Where the final phase leaves a map whose log-area std is above 0.5 (a typical face off its
+ * share of the area by a factor of 1.65: limbs shrunk), it goes on with projected Newton
+ * iterations at the area weight 0.9 (`spherize_report.rebalance_iterations`); with an
+ * `area_weight` of the caller's, that weight is kept throughout and there is no rebalancing.
  */
 #define SPHERIZE_ENERGY_BALANCED 1
 
@@ -608,6 +612,15 @@ typedef struct spherize_report {
      * Iterations of the optimizer's final, global phase on the full mesh.
      */
     uint64_t optimize_iterations;
+    /**
+     * Iterations of the balanced energy's rebalancing after the final phase: projected
+     * Newton iterations at the area weight 0.9 (up to 3 per sweep of `relax_sweeps`), run
+     * only when the final phase left a map whose `log_area_std` is above 0.5 (limbs shrunk;
+     * see `SPHERIZE_ENERGY_BALANCED`); 0 otherwise, and always with another energy or an
+     * `area_weight` of the caller's. Their moves count in `relax_moves`, their time in
+     * `time_relax`.
+     */
+    uint64_t rebalance_iterations;
 } spherize_report;
 
 /**

@@ -61,6 +61,10 @@ pub const SPHERIZE_CURVATURE_K: u32 = 2;
 pub const SPHERIZE_ENERGY_DEFAULT: u32 = 0;
 /// `spherize_options.energy`: the optimizer of the sphere embedding (after each level of
 /// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.77).
+/// Where the final phase leaves a map whose log-area std is above 0.5 (a typical face off its
+/// share of the area by a factor of 1.65: limbs shrunk), it goes on with projected Newton
+/// iterations at the area weight 0.9 (`spherize_report.rebalance_iterations`); with an
+/// `area_weight` of the caller's, that weight is kept throughout and there is no rebalancing.
 pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
 /// `spherize_options.energy`: the optimizer minimizes angle distortion only (area weight 0):
 /// a map as conformal as bijectivity allows. Its final phase takes projected Newton steps
@@ -258,6 +262,13 @@ pub struct spherize_report {
     pub optimize_levels: u64,
     /// Iterations of the optimizer's final, global phase on the full mesh.
     pub optimize_iterations: u64,
+    /// Iterations of the balanced energy's rebalancing after the final phase: projected
+    /// Newton iterations at the area weight 0.9 (up to 3 per sweep of `relax_sweeps`), run
+    /// only when the final phase left a map whose `log_area_std` is above 0.5 (limbs shrunk;
+    /// see `SPHERIZE_ENERGY_BALANCED`); 0 otherwise, and always with another energy or an
+    /// `area_weight` of the caller's. Their moves count in `relax_moves`, their time in
+    /// `time_relax`.
+    pub rebalance_iterations: u64,
 }
 
 /// Distortion of a map from a mesh M to the sphere S, as computed by `spherize_measure`.
@@ -757,6 +768,7 @@ unsafe fn write_report(out: *mut spherize_report, size: usize, r: &Report) {
         area_weight,
         optimize_levels,
         optimize_iterations,
+        rebalance_iterations,
     } = r;
     put!(
         input_vertices = input_vertices,
@@ -796,6 +808,7 @@ unsafe fn write_report(out: *mut spherize_report, size: usize, r: &Report) {
         area_weight = area_weight,
         optimize_levels = optimize_levels,
         optimize_iterations = optimize_iterations,
+        rebalance_iterations = rebalance_iterations,
     );
 }
 
@@ -1346,6 +1359,7 @@ mod tests {
             area_weight,
             optimize_levels,
             optimize_iterations,
+            rebalance_iterations,
         } = rep;
         let mut missing = Vec::new();
         if unwritten(input_vertices) {
@@ -1458,6 +1472,9 @@ mod tests {
         }
         if unwritten(optimize_iterations) {
             missing.push("optimize_iterations");
+        }
+        if unwritten(rebalance_iterations) {
+            missing.push("rebalance_iterations");
         }
         assert!(missing.is_empty(), "fields not written: {missing:?}");
     }

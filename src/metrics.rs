@@ -370,6 +370,41 @@ impl Sums {
     }
 }
 
+/// The standard deviation of log(normalized area ratio) alone, over the
+/// faces with a positive area on both meshes: the `log_area_std` of
+/// [`measure`] without its other figures (the same value wherever every
+/// face's angles are measurable, as on a certified map of an input without
+/// degenerate faces). Summed in chunks of [`CHUNK`] faces combined in
+/// order: the same value for any number of threads. NaN when a total area
+/// is not positive and finite or no face counts.
+pub fn log_area_std(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> f64 {
+    let (area_m, area_s) = (face_areas(original, tris), face_areas(sphere, tris));
+    let (total_m, total_s) = (sum(&area_m), sum(&area_s));
+    if !(total_m > 0.0 && total_s > 0.0 && total_m.is_finite() && total_s.is_finite()) {
+        return f64::NAN;
+    }
+    let moments = area_m
+        .par_chunks(CHUNK)
+        .zip(area_s.par_chunks(CHUNK))
+        .map(|(m, s)| {
+            let mut acc = Moments::default();
+            for (&am, &as_) in m.iter().zip(s) {
+                if am > 0.0 && as_ > 0.0 {
+                    acc.push(((as_ / total_s) / (am / total_m)).ln());
+                }
+            }
+            acc
+        })
+        .collect::<Vec<Moments>>()
+        .into_iter()
+        .fold(Moments::default(), Moments::merge);
+    if moments.n > 0.0 {
+        moments.std()
+    } else {
+        f64::NAN
+    }
+}
+
 /// Each face's area with the corners `points`.
 fn face_areas(points: &[DVec3], tris: &[[u32; 3]]) -> Vec<f64> {
     tris.par_iter()

@@ -40,7 +40,8 @@ pub enum Curvature {
 /// nefertiti 0.242 to 0.251) and the D_A mean falls on every mesh
 /// (nefertiti 0.6158 to 0.6065, spot 0.685 to 0.639); both stay at or
 /// below Praun-Hoppe's on the six. Cactus and dino miss their log-area std
-/// at any weight up to 0.9 (the authalic energy meets it on six of eight).
+/// at any weight up to 0.9 (the authalic energy meets it on six of eight);
+/// the rebalancing of [`REBALANCE_ABOVE`] meets it for them.
 ///
 /// Those are the figures of each mesh as read; turned by 1 to 4 millionths
 /// of a radian (`energy_study --rotate 4`: the PCA normalization turns it
@@ -75,7 +76,10 @@ pub const BALANCED_AREA_WEIGHT: f64 = 0.77;
 /// ([`Energy::area_weight`]); [`Options::area_weight`] overrides it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Energy {
-    /// Area and angles together (area weight [`BALANCED_AREA_WEIGHT`], 0.77). Default.
+    /// Area and angles together (area weight [`BALANCED_AREA_WEIGHT`], 0.77),
+    /// and at the area weight [`REBALANCE_AREA_WEIGHT`] after the final
+    /// phase where that leaves the area far from the input's
+    /// ([`REBALANCE_ABOVE`]). Default.
     Balanced,
     /// Angles only (area weight 0): a conformal map, as far as bijectivity
     /// allows. Its final phase takes projected Newton steps, as with
@@ -143,6 +147,49 @@ impl Energy {
 /// The D_A mean rises (homer 12.5, 16.9 and 18.8; cheburashka 8.5, 11.5
 /// and 12.4), and nefertiti's map took 2.85 s against 2.51 s at 4.
 pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 3;
+
+/// The balanced energy's rebalancing: when its final phase leaves a map
+/// whose log-area std ([`crate::metrics::log_area_std`]) is above
+/// `REBALANCE_ABOVE`, the final phase goes on from that map with
+/// [`REBALANCE_ITERATIONS_PER_SWEEP`] projected Newton iterations per
+/// sweep of [`Options::relax_sweeps`] at the area weight
+/// [`REBALANCE_AREA_WEIGHT`] ([`Options::rebalance_iterations`]).
+///
+/// One weight cannot serve every shape. At 0.77 the maps of compact shapes
+/// keep their angles (blobby's D_A mean needs at most about 0.77 to stay
+/// at Praun and Hoppe's 0.073), but on shapes with long limbs the limbs
+/// shrink: cactus and dino keep a log-area std of 0.815 and 1.428 (Praun
+/// and Hoppe's maps 0.639 and 0.981), and more gradient iterations at 0.77
+/// leave them above (dino 1.256 after 12, cactus 0.839). Where the area is
+/// that far off, the angles have room to give: cactus' and dino's D_A
+/// means are 2.25 and 3.55 against Praun and Hoppe's 8.35 and 13.7.
+/// A log-area std of 0.5 is a typical face off its share by a factor of
+/// 1.65; the compact shapes stay far below it (blobby 0.121, fandisk
+/// 0.173, nefertiti 0.235), and so keep their maps and their time.
+///
+/// Measured with `energy_study --weight balanced --rotate 4` (five maps
+/// per mesh, the input turned by 0 to 4 millionths of a radian; medians,
+/// Praun and Hoppe's figures in brackets): every one of the forty maps
+/// meets both figures. Rebalanced: cactus 0.588 / D_A mean 3.64 (0.639 /
+/// 8.35), dino 0.735 / 6.09 (0.981 / 13.7), homer (0.51 before, just
+/// above the threshold) 0.332 / 0.957 (0.574 / 2.28). The others are
+/// unchanged: cheburashka 0.442 / 0.869, spot 0.262 / 0.604, nefertiti
+/// 0.228 / 0.568. Without it, at 0.77 alone, cactus' and dino's medians
+/// were 0.804 and 1.476 (six of the eight meshes). The weight 0.9 with 12
+/// Newton iterations from step 5's map, on every mesh (`energy_study
+/// --weight 0.9 --newton --iterations 12`), would miss blobby's and
+/// fandisk's D_A means (0.0923 and 0.1489 against 0.073 and 0.14): hence
+/// a rebalancing of the maps that need it, not another weight. The
+/// rebalanced maps take longer (homer 0.82 s against about 0.5 s, one run
+/// each).
+pub const REBALANCE_ABOVE: f64 = 0.5;
+
+/// The area weight of the balanced energy's rebalancing ([`REBALANCE_ABOVE`]).
+pub const REBALANCE_AREA_WEIGHT: f64 = 0.9;
+
+/// The rebalancing's Newton iterations per sweep of [`Options::relax_sweeps`]
+/// ([`REBALANCE_ABOVE`]).
+pub const REBALANCE_ITERATIONS_PER_SWEEP: u32 = 3;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
@@ -222,6 +269,20 @@ impl Options {
     pub fn final_iterations(&self) -> u32 {
         self.relax_sweeps
             .saturating_mul(self.energy.iterations_per_sweep())
+    }
+
+    /// The iterations of the balanced energy's rebalancing ([`REBALANCE_ABOVE`]):
+    /// `relax_sweeps` times [`REBALANCE_ITERATIONS_PER_SWEEP`] with
+    /// [`Energy::Balanced`] at its own weight; 0 (no rebalancing) with
+    /// another energy or an `area_weight` of the caller's, which is kept
+    /// as given.
+    pub fn rebalance_iterations(&self) -> u32 {
+        if self.energy == Energy::Balanced && self.area_weight.is_none() {
+            self.relax_sweeps
+                .saturating_mul(REBALANCE_ITERATIONS_PER_SWEEP)
+        } else {
+            0
+        }
     }
 
     /// Whether the final phase takes projected Newton steps: with `newton`,

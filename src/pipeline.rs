@@ -27,7 +27,7 @@ use crate::mesh::{Mesh, ValidateOptions};
 use crate::metrics;
 use crate::normalize::{Pose, pca_normalize};
 use crate::optimize::{OptimizeOptions, Threads, optimize};
-use crate::options::{Method, Options};
+use crate::options::{Method, Options, REBALANCE_ABOVE, REBALANCE_AREA_WEIGHT};
 use crate::order::SpatialOrder;
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
@@ -387,21 +387,47 @@ fn curvature_method(
     // Beyond the paper: the optimizer's final phase on the full mesh.
     let t = Instant::now();
     progress.report(Stage::Relax, 0.0)?;
-    let ostats = optimize(
-        &mut positions,
-        normalized,
-        tris,
-        &OptimizeOptions {
-            area_weight: opts.effective_area_weight(),
-            iterations: opts.final_iterations(),
-            newton: opts.final_newton(),
-            ..OptimizeOptions::default()
-        },
-        threads,
-        progress,
-    )?;
+    // With a rebalancing to come, the first run reports the first half.
+    let rebalance = opts.rebalance_iterations();
+    let first = if rebalance > 0 { 0.5 } else { 1.0 };
+    let ostats = progress.within(0.0, first, |progress| {
+        optimize(
+            &mut positions,
+            normalized,
+            tris,
+            &OptimizeOptions {
+                area_weight: opts.effective_area_weight(),
+                iterations: opts.final_iterations(),
+                newton: opts.final_newton(),
+                ..OptimizeOptions::default()
+            },
+            threads,
+            progress,
+        )
+    })?;
     report.relax_moves = ostats.moves;
     report.optimize_iterations = ostats.iterations;
+    // The balanced energy's rebalancing, where its map left the area far
+    // from the input's (see options::REBALANCE_ABOVE).
+    if rebalance > 0 && metrics::log_area_std(normalized, &positions, tris) > REBALANCE_ABOVE {
+        let more = progress.within(0.5, 1.0, |progress| {
+            optimize(
+                &mut positions,
+                normalized,
+                tris,
+                &OptimizeOptions {
+                    area_weight: REBALANCE_AREA_WEIGHT,
+                    iterations: rebalance,
+                    newton: true,
+                    ..OptimizeOptions::default()
+                },
+                threads,
+                progress,
+            )
+        })?;
+        report.relax_moves += more.moves;
+        report.rebalance_iterations = more.iterations;
+    }
     report.time_relax = t.elapsed().as_secs_f64();
     Ok(positions)
 }

@@ -31,23 +31,43 @@ pub enum Stage {
 /// returns true the stage returns `Status::Cancelled` promptly.
 pub struct Progress<'a> {
     callback: Option<&'a mut dyn FnMut(f64, Stage) -> bool>,
+    /// The part of the stage that the fractions reported stand for
+    /// ([`Progress::within`]): `lo + (hi - lo) * fraction` reaches the callback.
+    span: (f64, f64),
 }
 
 impl<'a> Progress<'a> {
     pub fn none() -> Progress<'static> {
-        Progress { callback: None }
+        Progress {
+            callback: None,
+            span: (0.0, 1.0),
+        }
     }
 
     pub fn new(callback: &'a mut dyn FnMut(f64, Stage) -> bool) -> Self {
         Progress {
             callback: Some(callback),
+            span: (0.0, 1.0),
         }
+    }
+
+    /// Runs `f` with the fractions it reports standing for `[lo, hi]` of
+    /// the stage (two runs of one stage, one after the other, report one
+    /// rising fraction).
+    pub fn within<R>(&mut self, lo: f64, hi: f64, f: impl FnOnce(&mut Self) -> R) -> R {
+        let outer = self.span;
+        let (a, b) = outer;
+        self.span = (a + (b - a) * lo, a + (b - a) * hi);
+        let r = f(self);
+        self.span = outer;
+        r
     }
 
     /// Reports progress; returns `Err(Cancelled)` when the callback asks to stop.
     pub fn report(&mut self, stage: Stage, fraction: f64) -> Result<()> {
         if let Some(cb) = self.callback.as_mut() {
-            if cb(fraction.clamp(0.0, 1.0), stage) {
+            let (lo, hi) = self.span;
+            if cb(lo + (hi - lo) * fraction.clamp(0.0, 1.0), stage) {
                 return Err(Error::new(
                     Status::Cancelled,
                     format!("cancelled by the progress callback during stage {stage:?}"),

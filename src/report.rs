@@ -77,6 +77,10 @@ pub struct Report {
     pub optimize_levels: u64,
     /// Iterations of the optimizer's final, global phase on the full mesh.
     pub optimize_iterations: u64,
+    /// Iterations of the balanced energy's rebalancing after the final
+    /// phase, at a higher area weight ([`crate::options::REBALANCE_ABOVE`]):
+    /// 0 when the final phase left the area close enough to the input's.
+    pub rebalance_iterations: u64,
 }
 
 impl Report {

@@ -229,3 +229,115 @@ fn a_large_mesh_maps_in_a_spatial_order_and_comes_back_in_the_input_numbering() 
 fn shift_back(t: &[[u32; 3]]) -> Vec<[u32; 3]> {
     t.iter().map(|f| f.map(|v| v - 1)).collect()
 }
+
+#[test]
+fn the_balanced_energy_rebalances_shrunk_limbs_and_only_them() {
+    use spherize::metrics::{log_area_std, measure};
+    use spherize::options::{REBALANCE_ABOVE, REBALANCE_ITERATIONS_PER_SWEEP};
+    // The starfish's arms shrink at the area weight 0.77 alone (the same
+    // weight given by the caller: no rebalancing).
+    let s = shapes::twisted_starfish(3);
+    let fixed = run(
+        &s,
+        &Options {
+            area_weight: Some(spherize::options::BALANCED_AREA_WEIGHT),
+            ..Options::default()
+        },
+    );
+    assert_eq!(fixed.report.rebalance_iterations, 0);
+    let before = measure(&s.positions, &fixed.sphere, &s.triangles);
+    assert!(
+        before.log_area_std > REBALANCE_ABOVE,
+        "{}",
+        before.log_area_std
+    );
+    // The light figure that decides is the metric's.
+    let light = log_area_std(&s.positions, &fixed.sphere, &s.triangles);
+    assert!(
+        (light - before.log_area_std).abs() <= 1e-12,
+        "{light} {}",
+        before.log_area_std
+    );
+    let out = run(&s, &Options::default());
+    assert_bijective(s.name, &out.sphere, &s.triangles, 1);
+    let r = &out.report;
+    assert!(
+        r.rebalance_iterations > 0
+            && r.rebalance_iterations <= u64::from(4 * REBALANCE_ITERATIONS_PER_SWEEP),
+        "{}",
+        r.rebalance_iterations
+    );
+    // 1.112 against 1.361 when written.
+    let after = measure(&s.positions, &out.sphere, &s.triangles);
+    assert!(
+        after.log_area_std < 0.9 * before.log_area_std,
+        "log-area std {} after rebalancing, {} before",
+        after.log_area_std,
+        before.log_area_std
+    );
+    assert_eq!(r.log_area_std, after.log_area_std);
+    // A compact shape keeps its map: the same as at the fixed weight.
+    let blob = shapes::noisy_blob(3);
+    let a = run(&blob, &Options::default());
+    let b = run(
+        &blob,
+        &Options {
+            area_weight: Some(spherize::options::BALANCED_AREA_WEIGHT),
+            ..Options::default()
+        },
+    );
+    assert_eq!(a.report.rebalance_iterations, 0);
+    assert_eq!(a.sphere, b.sphere);
+    // No final phase, no rebalancing.
+    let none = run(
+        &s,
+        &Options {
+            relax_sweeps: 0,
+            ..Options::default()
+        },
+    );
+    assert_eq!(none.report.rebalance_iterations, 0);
+}
+
+#[test]
+fn the_progress_of_the_final_phase_only_rises_through_the_rebalancing() {
+    let s = shapes::twisted_starfish(3);
+    let mut relax = Vec::new();
+    let mut cb = |f: f64, stage: Stage| {
+        if stage == Stage::Relax {
+            relax.push(f);
+        }
+        false
+    };
+    let out = spherize(
+        &s.positions,
+        &s.triangles,
+        &Options::default(),
+        &mut Progress::new(&mut cb),
+    )
+    .unwrap();
+    assert!(out.report.rebalance_iterations > 0);
+    assert!(relax.windows(2).all(|w| w[0] <= w[1]), "{relax:?}");
+    assert!(relax.iter().any(|&f| f > 0.5 && f < 1.0), "{relax:?}");
+    assert_eq!(relax.last(), Some(&1.0));
+}
+
+#[test]
+fn only_the_balanced_energy_at_its_own_weight_rebalances() {
+    use spherize::Energy;
+    let with = |energy, area_weight, relax_sweeps| {
+        Options {
+            energy,
+            area_weight,
+            relax_sweeps,
+            ..Options::default()
+        }
+        .rebalance_iterations()
+    };
+    assert_eq!(with(Energy::Balanced, None, 4), 12);
+    assert_eq!(with(Energy::Balanced, None, 1), 3);
+    assert_eq!(with(Energy::Balanced, None, 0), 0);
+    assert_eq!(with(Energy::Balanced, Some(0.77), 4), 0);
+    assert_eq!(with(Energy::Conformal, None, 4), 0);
+    assert_eq!(with(Energy::Authalic, None, 4), 0);
+}

@@ -5,7 +5,10 @@
 //!     cargo run --release -p spherize-cli --example energy_study -- [MESH ...] [--weight W ...] [--iterations N] [--newton] [--rotate K] [--subdivide N]
 //!
 //! A weight sets `Options::area_weight` on the default (balanced) energy, so
-//! its final phase takes gradient steps unless `--newton` is given; the
+//! its final phase takes gradient steps unless `--newton` is given, and
+//! has no rebalancing (`Options::rebalance_iterations`); `--weight balanced`
+//! leaves the area weight unset: the default energy as it is, rebalancing
+//! included (the `rebalance` column gives its iterations, 0 when it did not run); the
 //! conformal and authalic energies take Newton steps (`Options::final_newton`),
 //! and the authalic one three iterations per sweep, so their maps are those
 //! of `--weight 0 --newton` and `--weight 0.99 --newton --iterations 12`.
@@ -48,8 +51,14 @@ fn main() {
         match a.as_str() {
             "--weight" => weights.push(
                 args.next()
-                    .and_then(|s| s.parse().ok())
-                    .expect("--weight W"),
+                    .and_then(|s| {
+                        if s == "balanced" {
+                            Some(None)
+                        } else {
+                            s.parse().ok().map(Some)
+                        }
+                    })
+                    .expect("--weight W (a number, or balanced)"),
             ),
             "--iterations" => {
                 iterations = Some(
@@ -75,7 +84,7 @@ fn main() {
         }
     }
     if weights.is_empty() {
-        weights.push(0.5);
+        weights.push(Some(0.5));
     }
     if meshes.is_empty() {
         let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -91,21 +100,22 @@ fn main() {
         meshes = all;
     }
     println!(
-        "| mesh | weight | V | total s | reinsert | final | log-area std | D_A mean | D_S | levels | moves |"
+        "| mesh | weight | V | total s | reinsert | final | log-area std | D_A mean | D_S | levels | moves | rebalance |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut spreads = Vec::new();
     for path in &meshes {
         let mut read = read_mesh(path, &ReadOptions::default()).expect("readable mesh");
         for _ in 0..subdivisions {
             read.triangles = spherize::shapes::subdivide(&mut read.positions, &read.triangles);
         }
-        for &w in &weights {
+        for &weight in &weights {
+            let w = weight.map_or("balanced".to_string(), |w| w.to_string());
             let mut figures: Vec<(f64, f64)> = Vec::new();
             for k in 0..=rotations {
                 let m = rotated(&read, k);
                 let mut opts = Options {
-                    area_weight: Some(w),
+                    area_weight: weight,
                     ..Options::default()
                 };
                 if let Some(n) = iterations {
@@ -126,7 +136,7 @@ fn main() {
                             print_worst_terms(&m, &out.sphere);
                         }
                         println!(
-                            "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | {} | {} |",
+                            "| {name} | {w} | {} | {wall:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3e} | {} | {} | {} |",
                             m.positions.len(),
                             r.time_reinsert,
                             r.time_relax,
@@ -134,7 +144,8 @@ fn main() {
                             d.angle_mean,
                             d.area,
                             r.optimize_levels,
-                            r.relax_moves
+                            r.relax_moves,
+                            r.rebalance_iterations
                         );
                         figures.push((d.log_area_std, d.angle_mean));
                     }
@@ -143,7 +154,7 @@ fn main() {
             }
             if rotations > 0 {
                 let name = path.file_name().unwrap().to_string_lossy().into_owned();
-                spreads.push((name, w, figures, rotations + 1));
+                spreads.push((name, w.clone(), figures, rotations + 1));
             }
         }
     }
@@ -155,7 +166,7 @@ fn main() {
         println!("|---|---|---|---|---|---|---|---|---|---|---|");
         // Per weight: meshes with a Praun-Hoppe figure, and how many meet
         // both figures by the medians and with every map.
-        let mut counts: Vec<(f64, usize, usize, usize)> = Vec::new();
+        let mut counts: Vec<(String, usize, usize, usize)> = Vec::new();
         for (name, w, figures, runs) in spreads {
             let area = least_median_largest(figures.iter().map(|f| f.0).collect());
             let angle = least_median_largest(figures.iter().map(|f| f.1).collect());
@@ -182,7 +193,7 @@ fn main() {
             );
             if let Some((median, every)) = verdict {
                 let i = counts.iter().position(|c| c.0 == w).unwrap_or_else(|| {
-                    counts.push((w, 0, 0, 0));
+                    counts.push((w.clone(), 0, 0, 0));
                     counts.len() - 1
                 });
                 let c = &mut counts[i];

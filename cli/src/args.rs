@@ -56,13 +56,14 @@ pub struct MapArgs {
     pub err: f64,
 
     /// Step 5 and after: what the optimizer of the sphere embedding minimizes: angle and area
-    /// distortion together (area weight 0.77), angles only (0, with --newton implied), or area
+    /// distortion together (area weight 0.77; 0.9 with Newton steps after the final phase when
+    /// that leaves a log-area std above 0.5), angles only (0, with --newton implied), or area
     /// (0.99, with --newton implied)
     #[arg(long, value_enum, default_value_t = EnergyArg::Balanced)]
     pub energy: EnergyArg,
 
     /// Weight of area against angles in the optimizer's energy, from 0 (angles only) to 1
-    /// (area only), overriding the energy's own [default: the energy's]
+    /// (area only), overriding the energy's own and kept throughout [default: the energy's]
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     pub area_weight: Option<f64>,
 

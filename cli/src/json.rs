@@ -87,6 +87,7 @@ pub fn report_json(r: &Report) -> Value {
         area_weight,
         optimize_levels,
         optimize_iterations,
+        rebalance_iterations,
     } = r;
     json!({
         "input_vertices": input_vertices,
@@ -126,6 +127,7 @@ pub fn report_json(r: &Report) -> Value {
         "area_weight": area_weight,
         "optimize_levels": optimize_levels,
         "optimize_iterations": optimize_iterations,
+        "rebalance_iterations": rebalance_iterations,
     })
 }
 

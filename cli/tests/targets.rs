@@ -22,10 +22,14 @@ use spherize_cli::io::{ReadOptions, read_mesh};
 use spherize_cli::targets::{AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES, authalic};
 
 /// The meshes whose targets are met, per energy; the others are open gaps
-/// of the issue (log-area std: cactus and dino balanced, cactus authalic).
-const BALANCED_MET: [&str; 6] = [
+/// of the issue (log-area std: cactus authalic). Balanced: all eight since
+/// the rebalancing of maps with shrunk limbs (`options::REBALANCE_ABOVE`:
+/// cactus, dino and homer).
+const BALANCED_MET: [&str; 8] = [
     "blobby",
+    "cactus",
     "cheburashka",
+    "dino",
     "fandisk",
     "homer",
     "nefertiti",

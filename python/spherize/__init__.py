@@ -137,6 +137,7 @@ class Report:
     area_weight: float
     optimize_levels: int
     optimize_iterations: int
+    rebalance_iterations: int
 
 
 @dataclass(frozen=True)
@@ -422,11 +423,14 @@ def map(
       each one iteration, three with ``energy="authalic"``; 0: none; default 4);
       ``alexa_iterations``.
     - ``energy``: what the optimizer of the sphere embedding minimizes:
-      ``"balanced"`` (default; area and angles, area weight 0.77), ``"conformal"``
+      ``"balanced"`` (default; area and angles, area weight 0.77; where the map
+      it leaves has a log-area std above 0.5, shrunk limbs, it goes on at the
+      area weight 0.9, ``report.rebalance_iterations``), ``"conformal"``
       (angles only, 0) or ``"authalic"`` (area, 0.99), or an `Energy`.
       ``area_weight``: overrides the energy's weight of area against angles, in
       (0, 1]; None for the energy's own (for angles only use ``"conformal"``). The
-      weight used is ``report.area_weight``.
+      weight used is ``report.area_weight``; a weight of the caller's is kept
+      throughout (no rebalancing).
     - ``threads``: threads of the optimizer (step 5 and after), at most 1024;
       0 (the default): one per core. The map is the same, bit for bit, for any
       number.

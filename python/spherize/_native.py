@@ -105,6 +105,7 @@ class spherize_report(Structure):
         ("area_weight", c_double),
         ("optimize_levels", c_uint64),
         ("optimize_iterations", c_uint64),
+        ("rebalance_iterations", c_uint64),
     ]
 
 

@@ -479,6 +479,8 @@ static void test_map_success(void) {
     CHECK(r.area_weight == 0.77); /* the balanced energy's weight */
     CHECK(r.optimize_levels <= r.input_vertices);
     CHECK(r.optimize_iterations <= 4); /* relax_sweeps, default 4, bounds the final phase */
+    /* the balanced energy's rebalancing: at most 3 Newton iterations per sweep */
+    CHECK(r.rebalance_iterations <= 12);
 
     /* defaults from init equal NULL options; the report is optional */
     EXPECT("options_init", spherize_options_init(&o, sizeof o), SPHERIZE_OK, NULL);
@@ -547,6 +549,9 @@ static void test_map_success(void) {
                 CHECK(r.area_weight == (weights[j] != 0.0 ? weights[j] : presets[i]));
                 CHECK(r.stretch_efficiency > 0 && r.stretch_efficiency <= 1);
                 CHECK(r.optimize_iterations <= 4);
+                /* no rebalancing but for the balanced energy at its own weight */
+                CHECK(r.rebalance_iterations == 0 ||
+                      (presets[i] == 0.77 && weights[j] == 0.0 && r.rebalance_iterations <= 12));
                 snprintf(what, sizeof what, "validate cube, energy %u, area_weight %g",
                          (unsigned)energies[i], weights[j]);
                 EXPECT(what, spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL),
@@ -1205,7 +1210,8 @@ static void test_threads(void) {
             CHECK(bytes_equal(first, out, 3 * m.nv * sizeof(double)));
             CHECK(r.relax_moves == r0.relax_moves && r.splits == r0.splits);
             CHECK(r.optimize_levels == r0.optimize_levels &&
-                  r.optimize_iterations == r0.optimize_iterations);
+                  r.optimize_iterations == r0.optimize_iterations &&
+                  r.rebalance_iterations == r0.rebalance_iterations);
             CHECK(bytes_equal(&r.stretch_efficiency, &r0.stretch_efficiency, sizeof(double)));
             CHECK(bytes_equal(&r.angle_distortion_sum, &r0.angle_distortion_sum, sizeof(double)));
         }
