@@ -99,8 +99,11 @@
  * step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.77).
  * Where the final phase leaves a map whose log-area std is above 0.5 (a typical face off its
  * share of the area by a factor of 1.65: limbs shrunk), it goes on with projected Newton
- * iterations at the area weight 0.9 (`spherize_report.rebalance_iterations`); with an
- * `area_weight` of the caller's, that weight is kept throughout and there is no rebalancing.
+ * iterations at the area weight 0.9; where the map is still above 0.5 (a long tube crushed
+ * while the mesh was coarse), steps 2 to 5 run again with every level weighing area 0.97, then
+ * the same iterations, and the map with the lower log-area std is returned
+ * (`spherize_report.rebalance_iterations`). With an `area_weight` of the caller's, that
+ * weight is kept throughout and there is no rebalancing.
  */
 #define SPHERIZE_ENERGY_BALANCED 1
 
@@ -614,11 +617,11 @@ typedef struct spherize_report {
     uint64_t optimize_iterations;
     /**
      * Iterations of the balanced energy's rebalancing after the final phase: projected
-     * Newton iterations at the area weight 0.9 (up to 3 per sweep of `relax_sweeps`), run
-     * only when the final phase left a map whose `log_area_std` is above 0.5 (limbs shrunk;
-     * see `SPHERIZE_ENERGY_BALANCED`); 0 otherwise, and always with another energy or an
-     * `area_weight` of the caller's. Their moves count in `relax_moves`, their time in
-     * `time_relax`.
+     * Newton iterations at the area weight 0.9 (up to 3 per sweep of `relax_sweeps` in each of
+     * at most two runs), only when the final phase left a map whose `log_area_std` is above
+     * 0.5 (limbs shrunk; see `SPHERIZE_ENERGY_BALANCED`); 0 otherwise, and always with
+     * another energy or an `area_weight` of the caller's. Their moves count in
+     * `relax_moves`, their time (and that of the second run's steps 2 to 5) in `time_relax`.
      */
     uint64_t rebalance_iterations;
 } spherize_report;

@@ -153,7 +153,10 @@ pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 3;
 /// `REBALANCE_ABOVE`, the final phase goes on from that map with
 /// [`REBALANCE_ITERATIONS_PER_SWEEP`] projected Newton iterations per
 /// sweep of [`Options::relax_sweeps`] at the area weight
-/// [`REBALANCE_AREA_WEIGHT`] ([`Options::rebalance_iterations`]).
+/// [`REBALANCE_AREA_WEIGHT`] ([`Options::rebalance_iterations`]); where
+/// the map is still above it, steps 2 to 5 run again with every level
+/// spread, then the same iterations, and the map with the lower figure is
+/// kept (`pipeline::rebalance`).
 ///
 /// One weight cannot serve every shape. At 0.77 the maps of compact shapes
 /// keep their angles (blobby's D_A mean needs at most about 0.77 to stay
@@ -182,6 +185,18 @@ pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 3;
 /// a rebalancing of the maps that need it, not another weight. The
 /// rebalanced maps take longer (homer 0.82 s against about 0.5 s, one run
 /// each).
+///
+/// The second run is for long tubes, which step 5 already crushes at its
+/// levels: the first run leaves the small tubes of `tests/tubes.rs`
+/// crushed (least slice ratios 1.3e-2 to 7e-5, against the bound 0.25);
+/// with the second, the straight (10^2 diameters), bent, helix and spiral
+/// ones pass (0.549, 0.297, 0.500, 0.364). Of the shared meshes it runs on
+/// cactus and dino (above 0.5 after the first) and keeps cactus' map
+/// (medians of five turned maps 0.576 / D_A mean 3.51, against 0.588 /
+/// 3.64 after the first run alone); dino's stays that of the first run
+/// (0.735 / 6.09; the second gave 0.826 / 9.44). Steps 2 to 5 with the
+/// levels at the authalic weight 0.99 instead spread the bent and helix
+/// tubes only, and gave dino 0.791 / 9.21.
 pub const REBALANCE_ABOVE: f64 = 0.5;
 
 /// The area weight of the balanced energy's rebalancing ([`REBALANCE_ABOVE`]).

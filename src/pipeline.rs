@@ -388,8 +388,11 @@ fn curvature_method(
     let t = Instant::now();
     progress.report(Stage::Relax, 0.0)?;
     // With a rebalancing to come, the first run reports the first half.
-    let rebalance = opts.rebalance_iterations();
-    let first = if rebalance > 0 { 0.5 } else { 1.0 };
+    let first = if opts.rebalance_iterations() > 0 {
+        0.5
+    } else {
+        1.0
+    };
     let ostats = progress.within(0.0, first, |progress| {
         optimize(
             &mut positions,
@@ -407,29 +410,110 @@ fn curvature_method(
     })?;
     report.relax_moves = ostats.moves;
     report.optimize_iterations = ostats.iterations;
-    // The balanced energy's rebalancing, where its map left the area far
-    // from the input's (see options::REBALANCE_ABOVE).
-    if rebalance > 0 && metrics::log_area_std(normalized, &positions, tris) > REBALANCE_ABOVE {
-        let more = progress.within(0.5, 1.0, |progress| {
-            optimize(
-                &mut positions,
-                normalized,
-                tris,
-                &OptimizeOptions {
-                    area_weight: REBALANCE_AREA_WEIGHT,
-                    iterations: rebalance,
-                    newton: true,
-                    ..OptimizeOptions::default()
-                },
-                threads,
-                progress,
-            )
-        })?;
-        report.relax_moves += more.moves;
-        report.rebalance_iterations = more.iterations;
-    }
+    // Steps 2 to 5 again with the levels spread, for the rebalancing's second run.
+    let mut scratch = report.clone();
+    let spread = ReinsertOptions::spread(w);
+    let again = |progress: &mut Progress| {
+        coarse_to_fine(
+            mesh,
+            normalized,
+            tris,
+            pose,
+            opts,
+            &spread,
+            threads,
+            progress,
+            &mut scratch,
+        )
+    };
+    rebalance(
+        normalized,
+        tris,
+        opts,
+        threads,
+        progress,
+        report,
+        &mut positions,
+        again,
+    )?;
     report.time_relax = t.elapsed().as_secs_f64();
     Ok(positions)
+}
+
+/// The balanced energy's rebalancing (see [`REBALANCE_ABOVE`]) of the map
+/// `positions` that its final phase left, in two runs, each only when the
+/// map before it still has a log-area std above the threshold.
+///
+/// 1. The final phase goes on from that map at the area weight
+///    [`REBALANCE_AREA_WEIGHT`] (projected Newton steps,
+///    [`Options::rebalance_iterations`]). Limbs shrunk by the final phase
+///    grow back (cactus, dino, homer).
+/// 2. A long tube is crushed already in step 5, at the levels, beyond what
+///    a final phase can undo (its slices' shares of the sphere fall off
+///    exponentially along it): steps 2 to 5 run again (`again`: the caller
+///    runs them with the levels spread, [`ReinsertOptions::spread`], the
+///    area weight [`SPREAD_AREA_WEIGHT`] at every level), then the final
+///    phase of run 1;
+///    of the two maps the one with the lower log-area std is kept. When
+///    this run cannot place a split or runs out of memory, the map of run 1
+///    stays.
+///
+/// The progress callback sees the final phase's fraction rise from 0.5 to
+/// 0.75 in run 1 and on to 1 in run 2, and the stages of steps 2 to 5 of
+/// run 2 between them (as it sees those of a second attempt). The report's
+/// figures of steps 2 to 5 are those of the first pass, and run 2's time
+/// counts in `time_relax`.
+#[allow(clippy::too_many_arguments)]
+fn rebalance(
+    normalized: &[DVec3],
+    tris: &[[u32; 3]],
+    opts: &Options,
+    threads: &Threads,
+    progress: &mut Progress,
+    report: &mut Report,
+    positions: &mut Vec<DVec3>,
+    again: impl FnOnce(&mut Progress) -> Result<Vec<DVec3>>,
+) -> Result<()> {
+    let iterations = opts.rebalance_iterations();
+    // NaN (no measurable face) is not above.
+    let above = |p: &[DVec3]| metrics::log_area_std(normalized, p, tris) > REBALANCE_ABOVE;
+    if iterations == 0 || !above(positions) {
+        return Ok(());
+    }
+    let phase = OptimizeOptions {
+        area_weight: REBALANCE_AREA_WEIGHT,
+        iterations,
+        newton: true,
+        ..OptimizeOptions::default()
+    };
+    // Run 1.
+    let more = progress.within(0.5, 0.75, |progress| {
+        optimize(positions, normalized, tris, &phase, threads, progress)
+    })?;
+    report.relax_moves += more.moves;
+    report.rebalance_iterations = more.iterations;
+    if !above(positions) {
+        return Ok(());
+    }
+    let first = metrics::log_area_std(normalized, positions, tris);
+    // Run 2.
+    let mut second = match again(progress) {
+        Ok(p) => p,
+        Err(e) if matches!(e.status, Status::DidNotConverge | Status::OutOfMemory) => {
+            return Ok(());
+        }
+        Err(e) => return Err(e),
+    };
+    progress.report(Stage::Relax, 0.75)?;
+    let more = progress.within(0.75, 1.0, |progress| {
+        optimize(&mut second, normalized, tris, &phase, threads, progress)
+    })?;
+    report.relax_moves += more.moves;
+    report.rebalance_iterations += more.iterations;
+    if metrics::log_area_std(normalized, &second, tris) < first {
+        *positions = second;
+    }
+    Ok(())
 }
 
 /// The message of step 5's refusal after every attempt failed: the last

@@ -263,7 +263,7 @@ fn the_balanced_energy_rebalances_shrunk_limbs_and_only_them() {
     let r = &out.report;
     assert!(
         r.rebalance_iterations > 0
-            && r.rebalance_iterations <= u64::from(4 * REBALANCE_ITERATIONS_PER_SWEEP),
+            && r.rebalance_iterations <= u64::from(2 * 4 * REBALANCE_ITERATIONS_PER_SWEEP),
         "{}",
         r.rebalance_iterations
     );

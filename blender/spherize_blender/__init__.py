@@ -202,7 +202,7 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
         name="Energy",
         description="What the optimizer of the sphere embedding minimizes",
         items=[
-            ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.77)"),
+            ("BALANCED", "Balanced", "Angle and area distortion together (area weight 0.77; 0.9 after the final phase where limbs shrink)"),
             ("CONFORMAL", "Conformal", "Angle distortion only (area weight 0): as conformal as "
              "bijectivity allows (its final phase always takes Newton steps)"),
             ("AUTHALIC", "Authalic", "Area preservation (area weight 0.99; a small angle term "
@@ -333,8 +333,13 @@ class SPHERIZE_OT_spherize(bpy.types.Operator):
             if write_uv_map(mesh, uv) is None:
                 self.report({"WARNING"}, 'no room for the "Sphere" UV map (8 UV maps at most)')
         loose = f", {report.unreferenced_vertices} loose vertices placed radially" if report.unreferenced_vertices else ""
+        rebalanced = (
+            f" (rebalanced at 0.9, {report.rebalance_iterations} iterations)"
+            if report.rebalance_iterations
+            else ""
+        )
         optimizer = (
-            f"{energy} energy, area weight {report.area_weight:.3g}, "
+            f"{energy} energy, area weight {report.area_weight:.3g}{rebalanced}, "
             if self.method == "CURVATURE"
             else ""
         )

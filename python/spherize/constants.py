@@ -32,7 +32,8 @@ class Energy(enum.IntEnum):
     sphere embedding minimizes."""
 
     DEFAULT = 0
-    #: angle and area distortion together (area weight 0.77)
+    #: angle and area distortion together (area weight 0.77; where the final phase leaves a
+    #: log-area std above 0.5, it goes on at 0.9: ``Report.rebalance_iterations``)
     BALANCED = 1
     #: angle distortion only (area weight 0)
     CONFORMAL = 2

@@ -479,8 +479,8 @@ static void test_map_success(void) {
     CHECK(r.area_weight == 0.77); /* the balanced energy's weight */
     CHECK(r.optimize_levels <= r.input_vertices);
     CHECK(r.optimize_iterations <= 4); /* relax_sweeps, default 4, bounds the final phase */
-    /* the balanced energy's rebalancing: at most 3 Newton iterations per sweep */
-    CHECK(r.rebalance_iterations <= 12);
+    /* the balanced energy's rebalancing: at most 3 Newton iterations per sweep, in two runs */
+    CHECK(r.rebalance_iterations <= 24);
 
     /* defaults from init equal NULL options; the report is optional */
     EXPECT("options_init", spherize_options_init(&o, sizeof o), SPHERIZE_OK, NULL);
@@ -551,7 +551,7 @@ static void test_map_success(void) {
                 CHECK(r.optimize_iterations <= 4);
                 /* no rebalancing but for the balanced energy at its own weight */
                 CHECK(r.rebalance_iterations == 0 ||
-                      (presets[i] == 0.77 && weights[j] == 0.0 && r.rebalance_iterations <= 12));
+                      (presets[i] == 0.77 && weights[j] == 0.0 && r.rebalance_iterations <= 24));
                 snprintf(what, sizeof what, "validate cube, energy %u, area_weight %g",
                          (unsigned)energies[i], weights[j]);
                 EXPECT(what, spherize_validate(m.pos, 0, m.nv, m.tri, m.nt, &o, NULL, NULL),
