@@ -63,9 +63,9 @@ pub const SPHERIZE_ENERGY_DEFAULT: u32 = 0;
 /// step 5 and on the full mesh) minimizes angle and area distortion together (area weight 0.77).
 /// Where the final phase leaves a map whose log-area std is above 0.5 (a typical face off its
 /// share of the area by a factor of 1.65: limbs shrunk), it goes on with projected Newton
-/// iterations at the area weight 0.9; where the map is still above 0.5 (a long tube crushed
-/// while the mesh was coarse), steps 2 to 5 run again with every level weighing area 0.97, then
-/// the same iterations, and the map with the lower log-area std is returned
+/// iterations at the area weight 0.9; where the map is then above 2 (a long tube crushed while
+/// the mesh was coarse), steps 2 to 5 run again with every level weighing area 0.97, then as
+/// many iterations at 0.97, and the map with the lower log-area std is returned
 /// (`spherize_report.rebalance_iterations`). With an `area_weight` of the caller's, that
 /// weight is kept throughout and there is no rebalancing.
 pub const SPHERIZE_ENERGY_BALANCED: u32 = 1;
@@ -266,8 +266,8 @@ pub struct spherize_report {
     /// Iterations of the optimizer's final, global phase on the full mesh.
     pub optimize_iterations: u64,
     /// Iterations of the balanced energy's rebalancing after the final phase: projected
-    /// Newton iterations at the area weight 0.9 (up to 3 per sweep of `relax_sweeps` in each of
-    /// at most two runs), only when the final phase left a map whose `log_area_std` is above
+    /// Newton iterations at the area weight 0.9, and 0.97 in a second run for a crushed map (up
+    /// to 3 per sweep of `relax_sweeps` in each run), only when the final phase left a map whose `log_area_std` is above
     /// 0.5 (limbs shrunk; see `SPHERIZE_ENERGY_BALANCED`); 0 otherwise, and always with
     /// another energy or an `area_weight` of the caller's. Their moves count in
     /// `relax_moves`, their time (and that of the second run's steps 2 to 5) in `time_relax`.

@@ -154,9 +154,9 @@ pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 3;
 /// [`REBALANCE_ITERATIONS_PER_SWEEP`] projected Newton iterations per
 /// sweep of [`Options::relax_sweeps`] at the area weight
 /// [`REBALANCE_AREA_WEIGHT`] ([`Options::rebalance_iterations`]); where
-/// the map is still above it, steps 2 to 5 run again with every level
-/// spread, then the same iterations, and the map with the lower figure is
-/// kept (`pipeline::rebalance`).
+/// the map is then above [`RESPREAD_ABOVE`] (crushed), steps 2 to 5 run
+/// again with every level spread, then as many iterations at the levels'
+/// weight, and the map with the lower figure is kept (`pipeline::rebalance`).
 ///
 /// One weight cannot serve every shape. At 0.77 the maps of compact shapes
 /// keep their angles (blobby's D_A mean needs at most about 0.77 to stay
@@ -189,15 +189,31 @@ pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 3;
 /// The second run is for long tubes, which step 5 already crushes at its
 /// levels: the first run leaves the small tubes of `tests/tubes.rs`
 /// crushed (least slice ratios 1.3e-2 to 7e-5, against the bound 0.25);
-/// with the second, the straight (10^2 diameters), bent, helix and spiral
-/// ones pass (0.549, 0.297, 0.500, 0.364). Of the shared meshes it runs on
-/// cactus and dino (above 0.5 after the first) and keeps cactus' map
-/// (medians of five turned maps 0.576 / D_A mean 3.51, against 0.588 /
-/// 3.64 after the first run alone); dino's stays that of the first run
-/// (0.735 / 6.09; the second gave 0.826 / 9.44). Steps 2 to 5 with the
-/// levels at the authalic weight 0.99 instead spread the bent and helix
-/// tubes only, and gave dino 0.791 / 9.21.
+/// see [`RESPREAD_ABOVE`]. No shared mesh is crushed: none runs it. Steps
+/// 2 to 5 with the levels at the authalic weight 0.99 instead of spread
+/// (and the final iterations at 0.9) spread the bent and helix tubes only.
 pub const REBALANCE_ABOVE: f64 = 0.5;
+
+/// The balanced energy's rebalancing runs steps 2 to 5 again with the
+/// levels spread (`pipeline::rebalance`, run 2) where its first run leaves
+/// the map's log-area std above this: a typical face off its share by a
+/// factor of 7.4, a long tube crushed at the levels of step 5, not a limb
+/// shrunk by the final phase.
+///
+/// Measured with `cargo test --release --test tubes -- --include-ignored
+/// --nocapture _balanced`: after run 1 the small 10^3 tube had 11.2 and the
+/// large bent tube 6.5, where cactus and dino, the shared meshes that stay
+/// above [`REBALANCE_ABOVE`] after run 1, had 0.590 and 0.735. With run 2's
+/// final iterations at the levels' weight 0.97 (`reinsert::SPREAD_AREA_WEIGHT`)
+/// the five small balanced tubes are spread: least slice ratios straight
+/// 10^2 0.945, straight 10^3 0.467, bent 0.831, helix 0.659, spiral 0.916
+/// (bound 0.25). The large tubes stay crushed (bent 0.179, straight 10^3
+/// 0.029, 10^4 0.027, spiral 4.8e-10). Run 2 on cactus and dino as well
+/// (at the threshold 0.5) picked run 2's maps by their log-area std, whose
+/// D_A means at 0.97 (42.8 and 117.7) are far above Praun and Hoppe's (8.35
+/// and 13.7); at 0.9 it spread only four of the small tubes (straight
+/// 10^3: 0.162).
+pub const RESPREAD_ABOVE: f64 = 2.0;
 
 /// The area weight of the balanced energy's rebalancing ([`REBALANCE_ABOVE`]).
 pub const REBALANCE_AREA_WEIGHT: f64 = 0.9;

@@ -27,7 +27,7 @@ use crate::mesh::{Mesh, ValidateOptions};
 use crate::metrics;
 use crate::normalize::{Pose, pca_normalize};
 use crate::optimize::{OptimizeOptions, Threads, optimize};
-use crate::options::{Method, Options, REBALANCE_ABOVE, REBALANCE_AREA_WEIGHT};
+use crate::options::{Method, Options, REBALANCE_ABOVE, REBALANCE_AREA_WEIGHT, RESPREAD_ABOVE};
 use crate::order::SpatialOrder;
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
@@ -436,27 +436,30 @@ fn curvature_method(
         &mut positions,
         again,
     )?;
+    // The end of the stage, whichever runs the rebalancing took.
+    progress.report(Stage::Relax, 1.0)?;
     report.time_relax = t.elapsed().as_secs_f64();
     Ok(positions)
 }
 
 /// The balanced energy's rebalancing (see [`REBALANCE_ABOVE`]) of the map
-/// `positions` that its final phase left, in two runs, each only when the
-/// map before it still has a log-area std above the threshold.
+/// `positions` that its final phase left, in up to two runs.
 ///
-/// 1. The final phase goes on from that map at the area weight
+/// 1. Where that map's log-area std is above [`REBALANCE_ABOVE`], the
+///    final phase goes on from it at the area weight
 ///    [`REBALANCE_AREA_WEIGHT`] (projected Newton steps,
 ///    [`Options::rebalance_iterations`]). Limbs shrunk by the final phase
 ///    grow back (cactus, dino, homer).
-/// 2. A long tube is crushed already in step 5, at the levels, beyond what
-///    a final phase can undo (its slices' shares of the sphere fall off
-///    exponentially along it): steps 2 to 5 run again (`again`: the caller
-///    runs them with the levels spread, [`ReinsertOptions::spread`], the
-///    area weight [`SPREAD_AREA_WEIGHT`] at every level), then the final
-///    phase of run 1;
+/// 2. Where run 1 leaves it above [`RESPREAD_ABOVE`], the map is crushed,
+///    not shrunk: a long tube crushed already in step 5, at the levels,
+///    beyond what a final phase can undo (its slices' shares of the sphere
+///    fall off exponentially along it). Steps 2 to 5 run again (`again`:
+///    the caller runs them with the levels spread,
+///    [`ReinsertOptions::spread`], the area weight [`SPREAD_AREA_WEIGHT`]
+///    at every level), then the iterations of run 1 at that same weight;
 ///    of the two maps the one with the lower log-area std is kept. When
-///    this run cannot place a split or runs out of memory, the map of run 1
-///    stays.
+///    this run cannot place a split or runs out of memory, the map of run
+///    1 stays.
 ///
 /// The progress callback sees the final phase's fraction rise from 0.5 to
 /// 0.75 in run 1 and on to 1 in run 2, and the stages of steps 2 to 5 of
@@ -492,10 +495,10 @@ fn rebalance(
     })?;
     report.relax_moves += more.moves;
     report.rebalance_iterations = more.iterations;
-    if !above(positions) {
+    let first = metrics::log_area_std(normalized, positions, tris);
+    if first.is_nan() || first <= RESPREAD_ABOVE {
         return Ok(());
     }
-    let first = metrics::log_area_std(normalized, positions, tris);
     // Run 2.
     let mut second = match again(progress) {
         Ok(p) => p,
@@ -505,8 +508,12 @@ fn rebalance(
         Err(e) => return Err(e),
     };
     progress.report(Stage::Relax, 0.75)?;
+    let spread = OptimizeOptions {
+        area_weight: SPREAD_AREA_WEIGHT,
+        ..phase
+    };
     let more = progress.within(0.75, 1.0, |progress| {
-        optimize(&mut second, normalized, tris, &phase, threads, progress)
+        optimize(&mut second, normalized, tris, &spread, threads, progress)
     })?;
     report.relax_moves += more.moves;
     report.rebalance_iterations += more.iterations;

@@ -37,13 +37,14 @@
 //! rather than leave it where angles alone would put it.
 //!
 //! Status: these tests state what the issue asks, and the optimizer passes
-//! seven of them: the authalic maps of the small straight, bent and helix
+//! eight of them: the authalic maps of the small straight, bent and helix
 //! tubes (least slice ratios 0.63, 0.59 and 0.38 since the authalic energy's
 //! logarithmic angle term; 0.35, 0.17 and 0.08 before), and the balanced
-//! maps of the small straight (10^2), bent, helix and spiral tubes (0.549,
-//! 0.297, 0.500 and 0.364 since the balanced energy's rebalancing steps 2
-//! to 5 again with the levels spread, `pipeline::rebalance`; 1.3e-2 to
-//! 7e-5 before). Every other tube is
+//! maps of the five small tubes (straight 10^2 0.945, straight 10^3 0.467,
+//! bent 0.831, helix 0.659, spiral 0.916 since the balanced energy's
+//! rebalancing maps a crushed tube again with the levels spread,
+//! `pipeline::rebalance`, `options::RESPREAD_ABOVE`; 1.3e-2 to 5e-14
+//! before). Every other tube is
 //! mapped, certified, but with a crushed slice (`cargo test --release --test
 //! tubes -- --ignored` prints each one's shares); those are ignored rather
 //! than loosened until it does. The criterion's own test runs always, and
@@ -159,31 +160,31 @@ macro_rules! tube_tests {
 }
 
 tube_tests! {
-    // Spread since the balanced energy's rebalancing (options::REBALANCE_ABOVE, run 2).
+    // Spread since the balanced energy's rebalancing (options::RESPREAD_ABOVE).
     straight_1e2_balanced: small("straight-tube-1e2"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e2_conformal: small("straight-tube-1e2"), Conformal;
     // Spread since the authalic energy's logarithmic angle term (ba211de).
     straight_1e2_authalic: small("straight-tube-1e2"), Authalic;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the balanced energy's rebalancing (options::RESPREAD_ABOVE).
     straight_1e3_small_balanced: small("straight-tube-1e3"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_small_conformal: small("straight-tube-1e3"), Conformal;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_small_authalic: small("straight-tube-1e3"), Authalic;
-    // Spread since the balanced energy's rebalancing (options::REBALANCE_ABOVE, run 2).
+    // Spread since the balanced energy's rebalancing (options::RESPREAD_ABOVE).
     bent_small_balanced: small("bent-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_small_conformal: small("bent-tube"), Conformal;
     // Spread since the authalic energy's logarithmic angle term (ba211de).
     bent_small_authalic: small("bent-tube"), Authalic;
-    // Spread since the balanced energy's rebalancing (options::REBALANCE_ABOVE, run 2).
+    // Spread since the balanced energy's rebalancing (options::RESPREAD_ABOVE).
     helix_small_balanced: small("helix-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     helix_small_conformal: small("helix-tube"), Conformal;
     // Spread since the authalic energy's logarithmic angle term (ba211de).
     helix_small_authalic: small("helix-tube"), Authalic;
-    // Spread since the balanced energy's rebalancing (options::REBALANCE_ABOVE, run 2).
+    // Spread since the balanced energy's rebalancing (options::RESPREAD_ABOVE).
     spiral_small_balanced: small("spiral-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_small_conformal: small("spiral-tube"), Conformal;

@@ -425,7 +425,7 @@ def map(
     - ``energy``: what the optimizer of the sphere embedding minimizes:
       ``"balanced"`` (default; area and angles, area weight 0.77; where the map
       it leaves has a log-area std above 0.5, shrunk limbs, it goes on at the
-      area weight 0.9, and if needed maps again with the levels spread,
+      area weight 0.9, and if still crushed (above 2) maps again with the levels spread,
       ``report.rebalance_iterations``), ``"conformal"``
       (angles only, 0) or ``"authalic"`` (area, 0.99), or an `Energy`.
       ``area_weight``: overrides the energy's weight of area against angles, in
