@@ -548,15 +548,21 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
         let _ = writeln!(
             s,
             "The curvature method with each energy (`Options::energy`; the area weight is \
-             the energy's: balanced {}, conformal {}, authalic {}; the conformal energy's final \
-             phase takes Newton steps, `Options::final_newton`), every other option default, \
+             the energy's: balanced {}, conformal {}, authalic {}; the balanced energy goes on \
+             with Newton steps at {} where its final phase leaves a log-area std above {}, and \
+             maps a crushed one (above {}) again with spread levels, `pipeline::rebalance`; the \
+             conformal energy's final phase takes Newton steps, `Options::final_newton`), every \
+             other option default, \
              on the real meshes. Columns marked † are **quoted reference figures, not measured by \
              this command**: Praun and Hoppe's own SphereParam program as measured by us \
              (log-area std / D_A mean), and the D_A mean of the spherical conformal map of \
              Choi et al. (SCM) on the meshes where it is valid.\n",
             Energy::Balanced.area_weight(),
             Energy::Conformal.area_weight(),
-            Energy::Authalic.area_weight()
+            Energy::Authalic.area_weight(),
+            spherize::options::REBALANCE_AREA_WEIGHT,
+            spherize::options::REBALANCE_ABOVE,
+            spherize::options::RESPREAD_ABOVE
         );
         let _ = writeln!(
             s,
