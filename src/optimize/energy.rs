@@ -183,8 +183,7 @@ impl Weights {
         }
     }
 
-    /// The angle term `f(m)` alone: [`Weights::angle_term`]'s value, bit
-    /// for bit.
+    /// The angle term `f(m)` alone (the value of [`Weights::angle_term`]).
     #[inline(always)]
     fn angle_value(&self, m: f64) -> f64 {
         let excess = m - 1.0;
@@ -199,21 +198,14 @@ impl Weights {
     /// the module notes).
     #[inline]
     fn angle_term(&self, m: f64) -> (f64, f64, f64) {
+        let f = self.angle_value(m);
         let excess = m - 1.0;
-        let plain = (
-            m + self.square * excess * excess,
-            1.0 + 2.0 * self.square * excess,
-            2.0 * self.square,
-        );
+        let plain = (1.0 + 2.0 * self.square * excess, 2.0 * self.square);
         if self.log == 0.0 {
-            return plain;
+            return (f, plain.0, plain.1);
         }
         let (k, l) = (1.0 - self.log, self.log);
-        (
-            k * plain.0 + l * (1.0 + m.ln()),
-            k * plain.1 + l / m,
-            k * plain.2 - l / (m * m),
-        )
+        (f, k * plain.0 + l / m, k * plain.1 - l / (m * m))
     }
 }
 
@@ -441,14 +433,57 @@ struct Terms {
     chord_share: f64,
 }
 
+/// What a face's energy value is made of: the length of `n` (twice the
+/// chord area), the chord, spherical and target areas, `m` and the area
+/// term `a` (see the module notes).
+struct Value {
+    len: f64,
+    chord: f64,
+    sph: f64,
+    target: f64,
+    m: f64,
+    a: f64,
+}
+
+impl Value {
+    #[inline(always)]
+    fn of(q: &Parts, r: &FaceRef, w: Weights) -> Value {
+        let len = q.n.length();
+        let chord = 0.5 * len;
+        let target = FOUR_PI * r.share;
+        let sph = spherical_area(q.num, q.den);
+        let growth = (1.0 - w.chord) * sph + w.chord * chord;
+        let (m, a) = (q.c / (4.0 * chord), 0.5 * (growth / target + target / sph));
+        Value {
+            len,
+            chord,
+            sph,
+            target,
+            m,
+            a,
+        }
+    }
+
+    /// The face's energy with the angle term `f = f(m)`.
+    #[inline(always)]
+    fn energy(&self, r: &FaceRef, w: Weights, f: f64) -> f64 {
+        r.angle_weight * w.angle * f
+            + r.area_weight * w.area * self.a
+            + r.share * w.product * self.m * self.a
+    }
+}
+
 #[inline(always)]
 fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
-    let len = q.n.length();
-    let chord = 0.5 * len;
-    let target = FOUR_PI * r.share;
-    let sph = spherical_area(q.num, q.den);
-    let growth = (1.0 - w.chord) * sph + w.chord * chord;
-    let (m, a) = (q.c / (4.0 * chord), 0.5 * (growth / target + target / sph));
+    let v = Value::of(&q, r, w);
+    let Value {
+        len,
+        chord,
+        sph,
+        target,
+        m,
+        a,
+    } = v;
     let (f, df, ddf) = w.angle_term(m);
     Some(Terms {
         nh: q.n / len,
@@ -456,9 +491,7 @@ fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
         chord,
         sph,
         target,
-        energy: r.angle_weight * w.angle * f
-            + r.area_weight * w.area * a
-            + r.share * w.product * m * a,
+        energy: v.energy(r, w, f),
         km: r.angle_weight * w.angle * df + r.share * w.product * a,
         ka: r.area_weight * w.area + r.share * w.product * m,
         kmm: r.angle_weight * w.angle * ddf,
@@ -524,19 +557,13 @@ pub fn face_energy_at(q: DVec3, o: &Opposite, r: &FaceRef, w: Weights) -> f64 {
     parts_at(q, o, r).map_or(f64::INFINITY, |p| energy_value(&p, r, w))
 }
 
-/// The energy of [`terms`] alone, the same value bit for bit (the same
-/// operations in the same order), without what the derivatives need: the
-/// line searches evaluate the energy far more often than its gradient.
+/// The energy of [`terms`] alone (the same [`Value`]), without what the
+/// derivatives need: the line searches evaluate the energy far more often
+/// than its gradient.
 #[inline(always)]
 fn energy_value(q: &Parts, r: &FaceRef, w: Weights) -> f64 {
-    let chord = 0.5 * q.n.length();
-    let target = FOUR_PI * r.share;
-    let sph = spherical_area(q.num, q.den);
-    let growth = (1.0 - w.chord) * sph + w.chord * chord;
-    let (m, a) = (q.c / (4.0 * chord), 0.5 * (growth / target + target / sph));
-    r.angle_weight * w.angle * w.angle_value(m)
-        + r.area_weight * w.area * a
-        + r.share * w.product * m * a
+    let v = Value::of(q, r, w);
+    v.energy(r, w, w.angle_value(v.m))
 }
 
 /// The energy of a face and its (Euclidean) gradient with respect to each
