@@ -379,10 +379,9 @@ impl Sums {
 /// is not positive and finite or no face counts.
 pub fn log_area_std(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> f64 {
     let (area_m, area_s) = (face_areas(original, tris), face_areas(sphere, tris));
-    let (total_m, total_s) = (sum(&area_m), sum(&area_s));
-    if !(total_m > 0.0 && total_s > 0.0 && total_m.is_finite() && total_s.is_finite()) {
+    let Some(totals) = area_totals(&area_m, &area_s) else {
         return f64::NAN;
-    }
+    };
     let moments = area_m
         .par_chunks(CHUNK)
         .zip(area_s.par_chunks(CHUNK))
@@ -390,7 +389,7 @@ pub fn log_area_std(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> 
             let mut acc = Moments::default();
             for (&am, &as_) in m.iter().zip(s) {
                 if am > 0.0 && as_ > 0.0 {
-                    acc.push(((as_ / total_s) / (am / total_m)).ln());
+                    acc.push(area_ratio(am, as_, totals).ln());
                 }
             }
             acc
@@ -403,6 +402,21 @@ pub fn log_area_std(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) -> 
     } else {
         f64::NAN
     }
+}
+
+/// The total areas of the faces on the input and on the sphere mesh, when
+/// both are positive and finite (otherwise the area figures are not summed).
+fn area_totals(area_m: &[f64], area_s: &[f64]) -> Option<(f64, f64)> {
+    let (total_m, total_s) = (sum(area_m), sum(area_s));
+    (total_m > 0.0 && total_s > 0.0 && total_m.is_finite() && total_s.is_finite())
+        .then_some((total_m, total_s))
+}
+
+/// A face's normalized area ratio: its share of the sphere mesh's area over
+/// its share of the input's.
+#[inline]
+fn area_ratio(area_m: f64, area_s: f64, (total_m, total_s): (f64, f64)) -> f64 {
+    (area_s / total_s) / (area_m / total_m)
 }
 
 /// Each face's area with the corners `points`.
@@ -465,8 +479,8 @@ fn chunk_sums(
         sums.stretch_weighted += area_m * stretch_squared(a, b, c, p, q, r);
         sums.stretch_m += area_m;
         sums.stretch_s += area_s;
-        if let Some((total_m, total_s)) = totals {
-            let ratio = (area_s / total_s) / (area_m / total_m);
+        if let Some(totals) = totals {
+            let ratio = area_ratio(area_m, area_s, totals);
             sums.log_ratio.push(ratio.ln());
             sums.ratio.push(ratio);
         }
@@ -484,9 +498,7 @@ fn measure_unchecked(original: &[DVec3], sphere: &[DVec3], tris: &[[u32; 3]]) ->
     let mut d = Distortion::default();
 
     let (area_m, area_s) = (face_areas(original, tris), face_areas(sphere, tris));
-    let (total_m, total_s) = (sum(&area_m), sum(&area_s));
-    let totals = (total_m > 0.0 && total_s > 0.0 && total_m.is_finite() && total_s.is_finite())
-        .then_some((total_m, total_s));
+    let totals = area_totals(&area_m, &area_s);
     let sums = tris
         .par_chunks(CHUNK)
         .zip(area_m.par_chunks(CHUNK).zip(area_s.par_chunks(CHUNK)))
