@@ -478,9 +478,12 @@ fn rebalance(
     again: impl FnOnce(&mut Progress) -> Result<Vec<DVec3>>,
 ) -> Result<()> {
     let iterations = opts.rebalance_iterations();
-    // NaN (no measurable face) is not above.
-    let above = |p: &[DVec3]| metrics::log_area_std(normalized, p, tris) > REBALANCE_ABOVE;
-    if iterations == 0 || !above(positions) {
+    if iterations == 0 {
+        return Ok(());
+    }
+    // NaN (no measurable face) is above neither threshold.
+    let before = metrics::log_area_std(normalized, positions, tris);
+    if before.is_nan() || before <= REBALANCE_ABOVE {
         return Ok(());
     }
     let phase = OptimizeOptions {

@@ -236,14 +236,12 @@ fn the_balanced_energy_rebalances_shrunk_limbs_and_only_them() {
     use spherize::options::{REBALANCE_ABOVE, REBALANCE_ITERATIONS_PER_SWEEP};
     // The starfish's arms shrink at the area weight 0.77 alone (the same
     // weight given by the caller: no rebalancing).
+    let at_fixed_weight = Options {
+        area_weight: Some(spherize::options::BALANCED_AREA_WEIGHT),
+        ..Options::default()
+    };
     let s = shapes::twisted_starfish(3);
-    let fixed = run(
-        &s,
-        &Options {
-            area_weight: Some(spherize::options::BALANCED_AREA_WEIGHT),
-            ..Options::default()
-        },
-    );
+    let fixed = run(&s, &at_fixed_weight);
     assert_eq!(fixed.report.rebalance_iterations, 0);
     let before = measure(&s.positions, &fixed.sphere, &s.triangles);
     assert!(
@@ -267,7 +265,7 @@ fn the_balanced_energy_rebalances_shrunk_limbs_and_only_them() {
         "{}",
         r.rebalance_iterations
     );
-    // 1.112 against 1.361 when written.
+    // 1.112 against 1.361 (run 1 only: below RESPREAD_ABOVE after it).
     let after = measure(&s.positions, &out.sphere, &s.triangles);
     assert!(
         after.log_area_std < 0.9 * before.log_area_std,
@@ -279,13 +277,7 @@ fn the_balanced_energy_rebalances_shrunk_limbs_and_only_them() {
     // A compact shape keeps its map: the same as at the fixed weight.
     let blob = shapes::noisy_blob(3);
     let a = run(&blob, &Options::default());
-    let b = run(
-        &blob,
-        &Options {
-            area_weight: Some(spherize::options::BALANCED_AREA_WEIGHT),
-            ..Options::default()
-        },
-    );
+    let b = run(&blob, &at_fixed_weight);
     assert_eq!(a.report.rebalance_iterations, 0);
     assert_eq!(a.sphere, b.sphere);
     // No final phase, no rebalancing.
