@@ -9,10 +9,12 @@
 //! attempt of steps 2 to 5 when the pipeline retried them (see
 //! `pipeline::curvature_method`).
 //!
-//!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...] [--iterations N] [--newton]
+//!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...] [--iterations N] [--newton] [--only NAME]
 //!
-//! `--iterations N` sets the final phase's iterations (default 4) and
-//! `--newton` makes it take projected Newton steps.
+//! `--iterations N` sets the final phase's iterations (default 4),
+//! `--newton` makes it take projected Newton steps and `--only NAME` maps
+//! only the shapes whose name contains NAME (with `--large`, the large
+//! tubes of that name too).
 
 use std::time::Instant;
 
@@ -53,6 +55,9 @@ fn main() {
                 .into_iter()
                 .map(|t| (t.shape.clone(), Some(t))),
         );
+    }
+    if let Some(only) = args.windows(2).find(|w| w[0] == "--only") {
+        list.retain(|(s, _)| s.name.contains(only[1].as_str()));
     }
     for (s, tube) in &list {
         for &w in &weights {
