@@ -146,7 +146,25 @@ impl Energy {
 /// nefertiti and spot within 0.001: their final phase converges before 8).
 /// The D_A mean rises (homer 12.5, 16.9 and 18.8; cheburashka 8.5, 11.5
 /// and 12.4), and nefertiti's map took 2.85 s against 2.51 s at 4.
-pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 3;
+///
+/// Six since three (12 iterations at the default 4 sweeps): at 24, by the
+/// same command, only cactus and dino change (medians 0.161 and 0.105
+/// against 0.182 and 0.117; largest 0.187 and 0.118 against 0.187 and
+/// 0.135); the six others stop on the tolerance before 12 and keep their
+/// maps bit for bit, and their time. The long thin parts are what the
+/// extra iterations are for: `tube_study --only NAME --weight 0.99
+/// --newton --iterations N` gives the small 10^3 tube a least slice ratio
+/// of 0.110 at 12, 0.371 at 20, 0.902 at 24 and 0.921 at 30, the small
+/// spiral 0.377, 0.840, 0.914 and 0.929 (`tests/tubes.rs` asks for 1/3).
+/// Cactus converges by 24 (at 48 and 96, with a tolerance of 1e-7, 0.165):
+/// its 0.15 is not a matter of iterations. The large tubes do not move
+/// at all with more (the 10^3 one stays at 0.090 after 100 iterations):
+/// their Newton steps are stopped by the orientation bound of a few
+/// nearly degenerate faces at 1e-6 to 1e-3 of the full step, and freed of
+/// those faces (their vertices frozen, as the gradient step does) the
+/// steps are taken whole but the conjugate gradients, not converged after
+/// 3000 iterations, carry nothing of the tube-long imbalance.
+pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 6;
 
 /// The balanced energy's rebalancing: when its final phase leaves a map
 /// whose log-area std ([`crate::metrics::log_area_std`]) is above
@@ -248,7 +266,7 @@ pub struct Options {
     pub area_weight: Option<f64>,
     /// After step 5: sweeps of the optimizer's final phase on the full mesh,
     /// each one iteration (a global step over all vertices, then a local
-    /// sweep), three with `Energy::Authalic`
+    /// sweep), six with `Energy::Authalic`
     /// ([`AUTHALIC_ITERATIONS_PER_SWEEP`]), until the energy gains less than
     /// 1e-4 of itself; then local sweeps around crushed faces. Default 4;
     /// 0: no final phase (the levels of step 5 are still optimized).

@@ -37,9 +37,13 @@
 //! rather than leave it where angles alone would put it.
 //!
 //! Status: these tests state what the issue asks, and the optimizer passes
-//! eight of them: the authalic maps of the small straight, bent and helix
-//! tubes (least slice ratios 0.63, 0.59 and 0.38 since the authalic energy's
-//! logarithmic angle term; 0.35, 0.17 and 0.08 before), and the balanced
+//! ten of them: the authalic maps of the five small tubes (least slice
+//! ratios straight 10^2 0.963, straight 10^3 0.902, bent 0.964, helix
+//! 0.800, spiral 0.914 since the authalic final phase takes six iterations
+//! per sweep, `options::AUTHALIC_ITERATIONS_PER_SWEEP`; with three the
+//! 10^3 and spiral tubes had 0.110 and 0.377 by `tube_study`, the first
+//! three 0.63, 0.59 and 0.38 since the authalic energy's logarithmic angle
+//! term and 0.35, 0.17 and 0.08 before it), and the balanced
 //! maps of the five small tubes (straight 10^2 0.945, straight 10^3 0.467,
 //! bent 0.831, helix 0.659, spiral 0.916 since the balanced energy's
 //! rebalancing maps a crushed tube again with the levels spread,
@@ -170,7 +174,8 @@ tube_tests! {
     straight_1e3_small_balanced: small("straight-tube-1e3"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_small_conformal: small("straight-tube-1e3"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic final phase takes six iterations per sweep
+    // (options::AUTHALIC_ITERATIONS_PER_SWEEP).
     straight_1e3_small_authalic: small("straight-tube-1e3"), Authalic;
     // Spread since the balanced energy's rebalancing (options::RESPREAD_ABOVE).
     bent_small_balanced: small("bent-tube"), Balanced;
@@ -188,7 +193,8 @@ tube_tests! {
     spiral_small_balanced: small("spiral-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_small_conformal: small("spiral-tube"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic final phase takes six iterations per sweep
+    // (options::AUTHALIC_ITERATIONS_PER_SWEEP).
     spiral_small_authalic: small("spiral-tube"), Authalic;
 
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]

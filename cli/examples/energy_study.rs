@@ -10,8 +10,8 @@
 //! leaves the area weight unset: the default energy as it is, rebalancing
 //! included (the `rebalance` column gives its iterations, 0 when it did not run); the
 //! conformal and authalic energies take Newton steps (`Options::final_newton`),
-//! and the authalic one three iterations per sweep, so their maps are those
-//! of `--weight 0 --newton` and `--weight 0.99 --newton --iterations 12`.
+//! and the authalic one six iterations per sweep, so their maps are those
+//! of `--weight 0 --newton` and `--weight 0.99 --newton --iterations 24`.
 //!
 //! `--subdivide N` refines every mesh N times by 1-to-4 midpoint
 //! subdivision before mapping (the same shape with 4^N times the faces:

@@ -81,7 +81,7 @@ fn energies_and_area_weights_are_accepted_and_reported() {
             "{what}: {rep}"
         );
         // the default relax_sweeps (4) bounds the iterations of the final
-        // phase: one per sweep, three with the authalic energy
+        // phase: one per sweep, six with the authalic energy
         let iterations = rep["optimize_iterations"].as_u64().unwrap();
         let per_sweep = if energy == "authalic" {
             u64::from(spherize::Energy::Authalic.iterations_per_sweep())

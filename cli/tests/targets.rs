@@ -36,7 +36,7 @@ const BALANCED_MET: [&str; 8] = [
     "spot",
 ];
 /// The same six and dino (since the authalic energy's final phase takes
-/// three iterations per sweep, `options::AUTHALIC_ITERATIONS_PER_SWEEP`).
+/// three iterations per sweep, `options::AUTHALIC_ITERATIONS_PER_SWEEP`, now six).
 const AUTHALIC_MET: [&str; 7] = [
     "blobby",
     "cheburashka",
