@@ -118,7 +118,9 @@
  * `spherize_options.energy`: the optimizer preserves area (area weight 0.99; the small
  * angle term left, logarithmic in each triangle's stretch, keeps triangles from
  * degenerating). Its final phase takes projected Newton steps (as with
- * `SPHERIZE_FLAG_NEWTON`, which it implies), six per sweep of `relax_sweeps`.
+ * `SPHERIZE_FLAG_NEWTON`, which it implies), six per sweep of `relax_sweeps`, then two
+ * per sweep with its area term raised to the third power (which weighs the most crushed
+ * and most blown-up triangles more).
  */
 #define SPHERIZE_ENERGY_AUTHALIC 3
 
@@ -402,8 +404,8 @@ typedef struct spherize_options {
     uint32_t max_rounds;
     /**
      * After step 5: sweeps of the optimizer's final phase on the full mesh, each one
-     * iteration (a global step over all vertices, then a local sweep), six with
-     * `SPHERIZE_ENERGY_AUTHALIC`, until the energy gains less than 1e-4 of itself; then
+     * iteration (a global step over all vertices, then a local sweep), six and two steep
+     * ones with `SPHERIZE_ENERGY_AUTHALIC`, until the energy gains less than 1e-4 of itself; then
      * local sweeps around crushed faces; every move keeps the map bijective. 0: the default
      * 4. For none set `SPHERIZE_FLAG_NO_RELAX` (the levels of step 5 are still optimized).
      * The name is that of the relaxation the optimizer replaced.

@@ -123,6 +123,17 @@ impl Energy {
         }
     }
 
+    /// Steep iterations of the final phase per sweep of
+    /// [`Options::relax_sweeps`] ([`crate::optimize::energy::STEEP_POWER`]):
+    /// [`AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`] for the authalic energy, 0
+    /// for the others.
+    pub fn steep_iterations_per_sweep(self) -> u32 {
+        match self {
+            Energy::Authalic => AUTHALIC_STEEP_ITERATIONS_PER_SWEEP,
+            Energy::Balanced | Energy::Conformal => 0,
+        }
+    }
+
     /// Lower-case name, as the command line and the bindings spell it.
     pub fn name(self) -> &'static str {
         match self {
@@ -165,6 +176,31 @@ impl Energy {
 /// steps are taken whole but the conjugate gradients, not converged after
 /// 3000 iterations, carry nothing of the tube-long imbalance.
 pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 6;
+
+/// The authalic energy's steep iterations per sweep: after its
+/// [`AUTHALIC_ITERATIONS_PER_SWEEP`], its final phase goes on with the area
+/// term raised to the power [`crate::optimize::energy::STEEP_POWER`], which
+/// weighs the most crushed and most blown-up faces more (8 iterations at the
+/// default 4 sweeps).
+///
+/// Measured with `energy_study --weight authalic --rotate 4` against
+/// `energy_study --weight 0.99 --newton --iterations 24 --rotate 4` (the
+/// same map without them; medians of five maps, the largest in brackets):
+/// the log-area std of cactus 0.143 (0.153) against 0.161 (0.187), dino
+/// 0.093 (0.103) against 0.105 (0.118), cheburashka 0.045 against 0.054,
+/// homer 0.043 against 0.047, spot 0.036 against 0.039, nefertiti 0.023
+/// against 0.025, blobby and fandisk the same (0.014, 0.021). The D_A mean
+/// rises: cheburashka 16.3 against 12.4, homer 25.9 against 18.8, dino 117
+/// against 113, spot 2.80 against 2.45. In the experiment before this
+/// constant, 16 steep iterations instead of 8 changed cactus' and dino's
+/// medians by less than 0.001 (not rerunnable without a code change). The small tubes are spread further (`tube_study
+/// --weight authalic` against `--weight 0.99 --newton --iterations 24`,
+/// least slice ratios): the 10^3 tube 0.930 against 0.902, the helix 0.902
+/// against 0.800, the spiral 0.937 against 0.914, the 10^2 and bent ones
+/// 0.966 and 0.965 against 0.963 and 0.964. Nefertiti's final phase took
+/// 2.85 and 3.11 s against 2.19 and 2.66 s (`energy_study nefertiti.obj
+/// --weight 0.99 --newton --iterations 24 --weight authalic`, twice).
+pub const AUTHALIC_STEEP_ITERATIONS_PER_SWEEP: u32 = 2;
 
 /// The balanced energy's rebalancing: when its final phase leaves a map
 /// whose log-area std ([`crate::metrics::log_area_std`]) is above
@@ -266,8 +302,8 @@ pub struct Options {
     pub area_weight: Option<f64>,
     /// After step 5: sweeps of the optimizer's final phase on the full mesh,
     /// each one iteration (a global step over all vertices, then a local
-    /// sweep), six with `Energy::Authalic`
-    /// ([`AUTHALIC_ITERATIONS_PER_SWEEP`]), until the energy gains less than
+    /// sweep), six and then two steep ones with `Energy::Authalic`
+    /// ([`AUTHALIC_ITERATIONS_PER_SWEEP`], [`AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`]), until the energy gains less than
     /// 1e-4 of itself; then local sweeps around crushed faces. Default 4;
     /// 0: no final phase (the levels of step 5 are still optimized).
     pub relax_sweeps: u32,
@@ -318,6 +354,13 @@ impl Options {
     pub fn final_iterations(&self) -> u32 {
         self.relax_sweeps
             .saturating_mul(self.energy.iterations_per_sweep())
+    }
+
+    /// The steep iterations that end the final phase: `relax_sweeps` times
+    /// the energy's [`Energy::steep_iterations_per_sweep`].
+    pub fn steep_iterations(&self) -> u32 {
+        self.relax_sweeps
+            .saturating_mul(self.energy.steep_iterations_per_sweep())
     }
 
     /// The iterations of the balanced energy's rebalancing ([`REBALANCE_ABOVE`]):

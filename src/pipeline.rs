@@ -402,6 +402,7 @@ fn curvature_method(
                 area_weight: opts.effective_area_weight(),
                 iterations: opts.final_iterations(),
                 newton: opts.final_newton(),
+                steep_iterations: opts.steep_iterations(),
                 ..OptimizeOptions::default()
             },
             threads,

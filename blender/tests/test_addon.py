@@ -339,8 +339,8 @@ def energy_and_area_weight_reach_the_library():
                 assert report.area_weight == kwargs["area_weight"], (props, report.area_weight)
             assert 0.0 < report.stretch_efficiency <= 1.0, report
             # the default relax_sweeps (4) bounds the optimizer's final phase:
-            # one iteration per sweep, six with the authalic energy
-            assert report.optimize_iterations <= (24 if energy == "authalic" else 4), report
+            # one iteration per sweep, six and two steep ones with the authalic energy
+            assert report.optimize_iterations <= (32 if energy == "authalic" else 4), report
             sphere, _ = check_sphere_key(obj, original)
             # The key holds what the library computes with these options (float32).
             ref, _ = recorded.real(

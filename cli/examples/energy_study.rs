@@ -8,10 +8,14 @@
 //! its final phase takes gradient steps unless `--newton` is given, and
 //! has no rebalancing (`Options::rebalance_iterations`); `--weight balanced`
 //! leaves the area weight unset: the default energy as it is, rebalancing
-//! included (the `rebalance` column gives its iterations, 0 when it did not run); the
-//! conformal and authalic energies take Newton steps (`Options::final_newton`),
-//! and the authalic one six iterations per sweep, so their maps are those
-//! of `--weight 0 --newton` and `--weight 0.99 --newton --iterations 24`.
+//! included (the `rebalance` column gives its iterations, 0 when it did not run);
+//! `--weight conformal` and `--weight authalic` map with those energies as
+//! they are (`--iterations N` then sets the sweeps, `Options::relax_sweeps`).
+//! They take Newton steps (`Options::final_newton`), and the authalic one
+//! six iterations per sweep and then two steep ones
+//! (`options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`), so the conformal map is
+//! that of `--weight 0 --newton`, and `--weight 0.99 --newton --iterations 24`
+//! is the authalic map without its steep iterations.
 //!
 //! `--subdivide N` refines every mesh N times by 1-to-4 midpoint
 //! subdivision before mapping (the same shape with 4^N times the faces:
@@ -34,7 +38,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use spherize::{Options, Progress, metrics, spherize};
+use spherize::{Energy, Options, Progress, metrics, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
 use spherize_cli::targets::reference_of;
 use spherize_cli::turn::{least_median_largest, turned};
@@ -51,14 +55,13 @@ fn main() {
         match a.as_str() {
             "--weight" => weights.push(
                 args.next()
-                    .and_then(|s| {
-                        if s == "balanced" {
-                            Some(None)
-                        } else {
-                            s.parse().ok().map(Some)
-                        }
+                    .and_then(|s| match s.as_str() {
+                        "balanced" => Some((Energy::Balanced, None)),
+                        "conformal" => Some((Energy::Conformal, None)),
+                        "authalic" => Some((Energy::Authalic, None)),
+                        _ => s.parse().ok().map(|w| (Energy::Balanced, Some(w))),
                     })
-                    .expect("--weight W (a number, or balanced)"),
+                    .expect("--weight W (a number, or balanced, conformal, authalic)"),
             ),
             "--iterations" => {
                 iterations = Some(
@@ -84,7 +87,7 @@ fn main() {
         }
     }
     if weights.is_empty() {
-        weights.push(Some(0.5));
+        weights.push((Energy::Balanced, Some(0.5)));
     }
     if meshes.is_empty() {
         let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -109,12 +112,13 @@ fn main() {
         for _ in 0..subdivisions {
             read.triangles = spherize::shapes::subdivide(&mut read.positions, &read.triangles);
         }
-        for &weight in &weights {
-            let w = weight.map_or("balanced".to_string(), |w| w.to_string());
+        for &(energy, weight) in &weights {
+            let w = weight.map_or(energy.name().to_string(), |w| w.to_string());
             let mut figures: Vec<(f64, f64)> = Vec::new();
             for k in 0..=rotations {
                 let m = rotated(&read, k);
                 let mut opts = Options {
+                    energy,
                     area_weight: weight,
                     ..Options::default()
                 };

@@ -11,26 +11,43 @@
 //!
 //!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...] [--iterations N] [--newton] [--only NAME]
 //!
-//! `--iterations N` sets the final phase's iterations (default 4),
-//! `--newton` makes it take projected Newton steps and `--only NAME` maps
+//! `--iterations N` sets the final phase's iterations (default 4; with an
+//! energy's name, the sweeps: `Options::relax_sweeps`),
+//! `--weight balanced|conformal|authalic` maps with that energy as the
+//! library runs it (the authalic one with its steep iterations,
+//! `options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`, which a number never
+//! gets), `--newton` makes it take projected Newton steps and `--only NAME` maps
 //! only the shapes whose name contains NAME (with `--large`, the large
 //! tubes of that name too).
 
 use std::time::Instant;
 
-use spherize::{Options, Progress, metrics, shapes, spherize};
+use spherize::{Energy, Options, Progress, metrics, shapes, spherize};
 
 const SLICES: usize = 10;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let mut weights: Vec<f64> = args
+    let mut weights: Vec<(Energy, Option<f64>)> = args
         .windows(2)
         .filter(|w| w[0] == "--weight")
-        .filter_map(|w| w[1].parse().ok())
+        .map(|w| match w[1].as_str() {
+            "balanced" => (Energy::Balanced, None),
+            "conformal" => (Energy::Conformal, None),
+            "authalic" => (Energy::Authalic, None),
+            n => (
+                Energy::Balanced,
+                Some(
+                    n.parse()
+                        .expect("--weight W (a number or an energy's name)"),
+                ),
+            ),
+        })
         .collect();
     if weights.is_empty() {
-        weights = vec![0.0, 0.77, 0.99];
+        weights = [0.0, 0.77, 0.99]
+            .map(|w| (Energy::Balanced, Some(w)))
+            .to_vec();
     }
     let iterations: Option<u32> = args
         .windows(2)
@@ -60,9 +77,11 @@ fn main() {
         list.retain(|(s, _)| s.name.contains(only[1].as_str()));
     }
     for (s, tube) in &list {
-        for &w in &weights {
+        for &(energy, weight) in &weights {
+            let w = weight.map_or(energy.name().to_string(), |w| w.to_string());
             let mut opts = Options {
-                area_weight: Some(w),
+                energy,
+                area_weight: weight,
                 newton,
                 ..Options::default()
             };

@@ -68,7 +68,7 @@ pub struct MapArgs {
     pub area_weight: Option<f64>,
 
     /// After step 5: sweeps of the optimizer's final phase on the full mesh, each one iteration
-    /// (six with --energy authalic); 0: none
+    /// (six and two steep ones with --energy authalic); 0: none
     #[arg(long, value_name = "N", default_value_t = Options::default().relax_sweeps)]
     pub relax_sweeps: u32,
 

@@ -81,10 +81,11 @@ fn energies_and_area_weights_are_accepted_and_reported() {
             "{what}: {rep}"
         );
         // the default relax_sweeps (4) bounds the iterations of the final
-        // phase: one per sweep, six with the authalic energy
+        // phase: one per sweep, six and two steep ones with the authalic energy
         let iterations = rep["optimize_iterations"].as_u64().unwrap();
         let per_sweep = if energy == "authalic" {
-            u64::from(spherize::Energy::Authalic.iterations_per_sweep())
+            let e = spherize::Energy::Authalic;
+            u64::from(e.iterations_per_sweep() + e.steep_iterations_per_sweep())
         } else {
             1
         };

@@ -420,7 +420,8 @@ def map(
       ``dist``: the flattening threshold (> 0, default 1e-4);
       ``curvature``: ``"ks"`` (default) or ``"k"``; ``max_rounds`` (default 20);
       ``relax_sweeps`` (sweeps of the optimizer's final phase on the full mesh,
-      each one iteration, six with ``energy="authalic"``; 0: none; default 4);
+      each one iteration, six and two steep ones with ``energy="authalic"``;
+      0: none; default 4);
       ``alexa_iterations``.
     - ``energy``: what the optimizer of the sphere embedding minimizes:
       ``"balanced"`` (default; area and angles, area weight 0.77; where the map

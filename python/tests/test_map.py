@@ -154,8 +154,9 @@ def test_options_are_accepted(options):
     if options.get("err") != 0:  # with no simplification there are no levels of step 5
         assert report.optimize_levels > 0
     # relax_sweeps (default 4) bounds the iterations of the final phase, one
-    # per sweep and six with the authalic energy; 0 (NO_RELAX): none
-    per_sweep = 6 if energy == spherize.Energy.AUTHALIC else 1
+    # per sweep and six and two steep ones with the authalic energy; 0
+    # (NO_RELAX): none
+    per_sweep = 8 if energy == spherize.Energy.AUTHALIC else 1
     assert report.optimize_iterations <= per_sweep * options.get("relax_sweeps", 4)
     if options.get("err") == 0:
         assert report.collapses == 0

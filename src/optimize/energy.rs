@@ -56,6 +56,14 @@
 //!   iterations (cactus' authalic log-area std 0.391 after 4, 0.468 after
 //!   400); see [`FINAL_CHORD`] for what the chord area changed.
 //!
+//! - With the power `p` ([`Weights::power`], 1 but in the authalic
+//!   energy's steep iterations, [`STEEP_POWER`]) the area term is
+//!   `(g^p + r^-p) / (2 p^2) + 1 - 1/p^2`: the same at `p = 1`, the same
+//!   value 1 and curvature at a face of exactly its share, but growing like
+//!   the p-th power of a face's growth or shrinkage. The sum over the faces
+//!   then weighs the worst faces more against the many nearly right ones,
+//!   which is what the log-area std counts (see [`STEEP_POWER`]).
+//!
 //! Both terms are barriers: the energy is infinite for a face that is not
 //! positively oriented (in floating point; the exact check is separate).
 //! The face's energy is `d` with each term weighted by its own weight
@@ -96,6 +104,9 @@ pub struct Weights {
     /// [`Weights::from_area_weight`] (the levels of step 5), [`FINAL_CHORD`]
     /// in the final phase.
     pub chord: f64,
+    /// The power `p` of the area term (see the module notes): 1 but in the
+    /// authalic energy's steep iterations ([`STEEP_POWER`]).
+    pub power: f64,
 }
 
 /// The chord share of the final phase's area term (see the module notes).
@@ -120,6 +131,27 @@ pub struct Weights {
 /// from 300 vertices on, though not from 100: the levels keep the
 /// spherical area.
 pub const FINAL_CHORD: f64 = 1.0;
+
+/// The area term's power in the steep iterations that end the authalic
+/// energy's final phase ([`crate::options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`]).
+///
+/// At power 1 a face crushed or blown up `k` times costs about `k / 2`:
+/// cactus' authalic map converged (at 24 iterations as at 96) with a
+/// log-area std of 0.169, most of it from a few dozen faces on the spines
+/// (without its 25 worst faces, 0.139). At power 3 they cost about
+/// `k^3 / 18` and the optimizer trades them against the rest. In the
+/// experiment that led here (the power set for the whole final phase by a
+/// switch since removed, so not rerunnable as is), `energy_study --weight
+/// 0.99 --newton --iterations 24 --rotate 4` (medians of five maps) gave
+/// at power 3 against 1: cactus 0.142 against 0.161, dino 0.099 against 0.105 (powers 2,
+/// 2.5, 3.5, 4 and 5 gave cactus 0.172 unturned, 0.140, 0.139, 0.141 and
+/// 0.144, and from 4 on some dino maps far worse, 0.248 and 0.467); but
+/// the small tubes of `tests/tubes.rs` were left crushed (`tube_study
+/// --weight 0.99 --newton --iterations 24`: the 10^3 tube's least slice
+/// ratio 0.038, the spiral's 0.182, against 0.902 and 0.914): the steep
+/// term moves long parts' area more slowly. So the final phase runs at
+/// power 1 first, which spreads them, and then at this power.
+pub const STEEP_POWER: f64 = 3.0;
 
 /// The weight of the angle term's square for the area weight `w`: 1 from
 /// 0.75 to 0.85 (the balanced 0.77, [`crate::options::BALANCED_AREA_WEIGHT`], inside),
@@ -180,6 +212,7 @@ impl Weights {
             square: angle_square(w),
             log: angle_log(w),
             chord: 0.0,
+            power: 1.0,
         }
     }
 
@@ -431,6 +464,11 @@ struct Terms {
     kmm: f64,
     /// [`Weights::chord`].
     chord_share: f64,
+    /// The derivatives of the area term with respect to the growth area
+    /// and the spherical area, and the second derivatives (see [`area_slopes`]).
+    slopes: [f64; 4],
+    /// [`Weights::power`].
+    power: f64,
 }
 
 /// What a face's energy value is made of: the length of `n` (twice the
@@ -453,7 +491,14 @@ impl Value {
         let target = FOUR_PI * r.share;
         let sph = spherical_area(q.num, q.den);
         let growth = (1.0 - w.chord) * sph + w.chord * chord;
-        let (m, a) = (q.c / (4.0 * chord), 0.5 * (growth / target + target / sph));
+        let m = q.c / (4.0 * chord);
+        let a = if w.power == 1.0 {
+            0.5 * (growth / target + target / sph)
+        } else {
+            let p = w.power;
+            ((growth / target).powf(p) + (target / sph).powf(p)) / (2.0 * p * p) + 1.0
+                - 1.0 / (p * p)
+        };
         Value {
             len,
             chord,
@@ -496,6 +541,12 @@ fn terms(q: Parts, r: &FaceRef, w: Weights) -> Option<Terms> {
         ka: r.area_weight * w.area + r.share * w.product * m,
         kmm: r.angle_weight * w.angle * ddf,
         chord_share: w.chord,
+        slopes: if w.power == 1.0 {
+            [0.0; 4]
+        } else {
+            area_slopes(&v, w)
+        },
+        power: w.power,
     })
 }
 
@@ -535,10 +586,18 @@ impl Terms {
         let chord = self.chord;
         let dd_dc = self.km / (4.0 * chord);
         let c = self.chord_share;
-        let dd_dchord =
-            -self.km * self.q.c / (4.0 * chord * chord) + self.ka * 0.5 * c / self.target;
-        let dd_dsph =
-            self.ka * 0.5 * ((1.0 - c) / self.target - self.target / (self.sph * self.sph));
+        let (dd_dchord, dd_dsph) = if self.power == 1.0 {
+            (
+                -self.km * self.q.c / (4.0 * chord * chord) + self.ka * 0.5 * c / self.target,
+                self.ka * 0.5 * ((1.0 - c) / self.target - self.target / (self.sph * self.sph)),
+            )
+        } else {
+            let [dg, ds, _, _] = self.slopes;
+            (
+                -self.km * self.q.c / (4.0 * chord * chord) + self.ka * c * dg,
+                self.ka * ((1.0 - c) * dg + ds),
+            )
+        };
         dd_dc * dc + dd_dchord * dchord + dd_dsph * dsph
     }
 }
@@ -611,8 +670,13 @@ pub fn face_newton_at(
     // The same gradient as [`Terms::gradient`], grouped by term.
     let dm = dc / (4.0 * chord) - c * da / (4.0 * chord * chord);
     let cs = t.chord_share;
-    let dr =
-        0.5 * ((1.0 - cs) / t.target - t.target / (t.sph * t.sph)) * ds + 0.5 * cs / t.target * da;
+    let [sg, ss, sgg, sss] = t.slopes;
+    let plain = t.power == 1.0;
+    let dr = if plain {
+        0.5 * ((1.0 - cs) / t.target - t.target / (t.sph * t.sph)) * ds + 0.5 * cs / t.target * da
+    } else {
+        ((1.0 - cs) * sg + ss) * ds + cs * sg * da
+    };
     let grad = t.km * dm + t.ka * dr;
     // Second derivatives, in the tangent basis.
     let (c1, c2) = ([dc.dot(t1), dc.dot(t2)], [da.dot(t1), da.dot(t2)]);
@@ -636,23 +700,62 @@ pub fn face_newton_at(
         hc * delta / a1 - (c1[i] * c2[j] + c2[i] * c1[j]) / a2 + c * c2[i] * c2[j] / a3
             - c * h_a / a2
     };
-    let gs = t.target / (t.sph * t.sph * t.sph);
+    let gs = if plain {
+        t.target / (t.sph * t.sph * t.sph)
+    } else {
+        sss + (1.0 - cs) * (1.0 - cs) * sgg
+    };
     let (km, ka) = (t.km, t.ka);
     // The angle term's second derivative along m: f''(m) (grad m)(grad m)^T.
     let ks = t.kmm;
     let dm2 = [dm.dot(t1), dm.dot(t2)];
     // The chord part of the area term is linear in the chord area, whose
     // Hessian is `ha`.
-    let kc = ka * 0.5 * cs / t.target;
+    let kc = if plain {
+        ka * 0.5 * cs / t.target
+    } else {
+        ka * cs * sg
+    };
+    // With a power above 1 the growth part is curved too: its second
+    // derivative along the chord area.
+    let kgg = ka * cs * cs * sgg;
+    let ca = [da.dot(t1), da.dot(t2)];
     let h = [
         km * hm(0, 0, ha[0]) + ka * gs * st[0] * st[0] + ks * dm2[0] * dm2[0] + kc * ha[0],
         km * hm(0, 1, ha[1]) + ka * gs * st[0] * st[1] + ks * dm2[0] * dm2[1] + kc * ha[1],
         km * hm(1, 1, ha[2]) + ka * gs * st[1] * st[1] + ks * dm2[1] * dm2[1] + kc * ha[2],
     ];
+    let h = if kgg == 0.0 {
+        h
+    } else {
+        [
+            h[0] + kgg * ca[0] * ca[0],
+            h[1] + kgg * ca[0] * ca[1],
+            h[2] + kgg * ca[1] * ca[1],
+        ]
+    };
     Some((t.energy, grad, h))
 }
 
 const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
+
+/// The area term's derivatives with respect to the growth area and the
+/// spherical area, and its second derivatives with respect to each (the
+/// Gauss-Newton curvature of the local steps): at power 1, `1 / (2 T)`,
+/// `-T / (2 S^2)`, 0 and `T / S^3`.
+#[inline(always)]
+fn area_slopes(v: &Value, w: Weights) -> [f64; 4] {
+    let (t, s) = (v.target, v.sph);
+    let g = (1.0 - w.chord) * s + w.chord * v.chord;
+    let p = w.power;
+    let (gr, sr) = ((g / t).powf(p), (t / s).powf(p));
+    [
+        gr / (2.0 * p * g),
+        -sr / (2.0 * p * s),
+        (p - 1.0) * gr / (2.0 * p * g * g),
+        (p + 1.0) * sr / (2.0 * p * s * s),
+    ]
+}
 
 /// Below this ratio `N / D`, [`spherical_area`] sums the series of the
 /// arc tangent instead of calling `atan2`.
@@ -711,13 +814,18 @@ mod tests {
             area_weight: 0.7,
             ..by_share
         };
-        for (r, w, chord) in [by_share, apart].into_iter().flat_map(|r| {
-            [0.0, 0.5, 0.96, 0.99]
-                .into_iter()
-                .flat_map(move |w| [0.0, 0.5, FINAL_CHORD].map(move |c| (r, w, c)))
-        }) {
+        for ((r, w, chord), power) in [by_share, apart]
+            .into_iter()
+            .flat_map(|r| {
+                [0.0, 0.5, 0.96, 0.99]
+                    .into_iter()
+                    .flat_map(move |w| [0.0, 0.5, FINAL_CHORD].map(move |c| (r, w, c)))
+            })
+            .flat_map(|c| [1.0, 2.0, 3.0].map(move |p| (c, p)))
+        {
             let w = Weights {
                 chord,
+                power,
                 ..Weights::from_area_weight(w)
             };
             let (e, g) = face_gradient(&p, &r, w).unwrap();
@@ -838,6 +946,7 @@ mod tests {
                 square,
                 log,
                 chord: 0.0,
+                power: 1.0,
             };
             newton_hessian_matches(p, r, w);
         }

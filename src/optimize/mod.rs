@@ -271,6 +271,10 @@ pub struct OptimizeOptions {
     /// gradient steps: lower distortion per iteration, each iteration
     /// several times dearer. Default false.
     pub newton: bool,
+    /// Iterations after `iterations` with the area term raised to the
+    /// power [`energy::STEEP_POWER`] (the authalic energy's, see
+    /// [`crate::options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`]). Default 0.
+    pub steep_iterations: u32,
 }
 
 impl Default for OptimizeOptions {
@@ -281,6 +285,7 @@ impl Default for OptimizeOptions {
             min_angle_deg: 1.0,
             min_share: 1e-3,
             newton: false,
+            steep_iterations: 0,
         }
     }
 }
@@ -448,18 +453,52 @@ pub fn optimize(
         opts.min_share,
     );
     let w = final_weights(opts.area_weight);
-    let mut stats = optimize_embedding(
-        sphere,
-        &mesh,
-        &refs,
-        w,
-        opts.iterations,
-        opts.newton,
-        true,
-        threads,
-        progress,
-        Some(Stage::Relax),
-    )?;
+    // The steep iterations, if any, report the last part of the stage, by
+    // their share of the iterations.
+    let all = f64::from(opts.iterations) + f64::from(opts.steep_iterations);
+    let first = f64::from(opts.iterations) / all;
+    let mut stats = progress.within(0.0, first, |progress| {
+        optimize_embedding(
+            sphere,
+            &mesh,
+            &refs,
+            w,
+            opts.iterations,
+            opts.newton,
+            true,
+            threads,
+            progress,
+            Some(Stage::Relax),
+        )
+    })?;
+    // The steep iterations: the same phase with the area term's power
+    // raised (energy::STEEP_POWER), from the map the first ones left.
+    let w = if opts.steep_iterations > 0 {
+        let steep = Weights {
+            power: energy::STEEP_POWER,
+            ..w
+        };
+        let more = progress.within(first, 1.0, |progress| {
+            optimize_embedding(
+                sphere,
+                &mesh,
+                &refs,
+                steep,
+                opts.steep_iterations,
+                opts.newton,
+                true,
+                threads,
+                progress,
+                Some(Stage::Relax),
+            )
+        })?;
+        stats.moves += more.moves;
+        stats.iterations += more.iterations;
+        stats.global_steps += more.global_steps;
+        steep
+    } else {
+        w
+    };
     stats.moves += crushed_sweeps(sphere, reference, &mesh, &refs, w, threads);
     progress.report(Stage::Relax, 1.0)?;
     Ok(stats)
@@ -671,6 +710,54 @@ mod tests {
             );
             for t in &tris {
                 let [a, b, c] = t.map(|v| sphere[v as usize]);
+                assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
+            }
+        }
+    }
+
+    #[test]
+    fn steep_iterations_keep_every_face_positive_and_lower_the_steep_energy() {
+        for s in [shapes::twisted_starfish(3), shapes::bent_dumbbell(3)] {
+            let (start, reference, tris) = before_final_phase(&s);
+            let run = |steep_iterations: u32| {
+                let o = OptimizeOptions {
+                    area_weight: 0.99,
+                    newton: true,
+                    steep_iterations,
+                    ..OptimizeOptions::default()
+                };
+                let mut sphere = start.clone();
+                let stats = optimize(
+                    &mut sphere,
+                    &reference,
+                    &tris,
+                    &o,
+                    &Threads::new(2).unwrap(),
+                    &mut Progress::none(),
+                )
+                .unwrap();
+                (sphere, stats)
+            };
+            let ((plain, ps), (steep, ss)) = (run(0), run(4));
+            let o = OptimizeOptions::default();
+            let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
+            let w = Weights {
+                power: energy::STEEP_POWER,
+                ..final_weights(0.99)
+            };
+            let (ep, es) = (
+                energy_of(&plain, &refs, &tris, w),
+                energy_of(&steep, &refs, &tris, w),
+            );
+            assert!(
+                es < ep && ss.iterations > ps.iterations,
+                "{}: steep energy {ep} without, {es} with; iterations {} and {}",
+                s.name,
+                ps.iterations,
+                ss.iterations
+            );
+            for t in &tris {
+                let [a, b, c] = t.map(|v| steep[v as usize]);
                 assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
             }
         }

@@ -49,8 +49,8 @@ const TURNS: u32 = 4;
 /// small margins (the conformal one's are met by a factor of 1.5 or more).
 const TURNED: [Energy; 2] = [Energy::Balanced, Energy::Authalic];
 /// The final phase with Newton steps (`Options::newton`), and its iterations
-/// (`relax_sweeps` is this over the energy's iterations per sweep: 4 for
-/// the authalic energy, whose default map then runs as many).
+/// (`relax_sweeps` is this over the energy's iterations per sweep: 2 for
+/// the authalic energy, whose steep iterations then number 4).
 const NEWTON_ITERATIONS: u32 = 12;
 
 struct Run {
@@ -551,7 +551,9 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
              the energy's: balanced {}, conformal {}, authalic {}; the balanced energy goes on \
              with Newton steps at {} where its final phase leaves a log-area std above {}, and \
              maps a crushed one (above {}) again with spread levels, `pipeline::rebalance`; the \
-             conformal energy's final phase takes Newton steps, `Options::final_newton`), every \
+             conformal and authalic energies' final phases take Newton steps, \
+             `Options::final_newton`, the authalic one six iterations per sweep and then two \
+             whose area term is cubed, `options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`), every \
              other option default, \
              on the real meshes. Columns marked † are **quoted reference figures, not measured by \
              this command**: Praun and Hoppe's own SphereParam program as measured by us \
@@ -630,10 +632,12 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
              (`SPHERIZE_FLAG_NEWTON`, `--newton`): the final phase takes projected Newton steps \
              of all vertices instead of preconditioned gradient steps, here with \
              {NEWTON_ITERATIONS} iterations (`relax_sweeps` {NEWTON_ITERATIONS}, and {} for the \
-             authalic energy, which takes {} iterations per sweep; the default is 4 sweeps). \
+             authalic energy, which takes {} iterations per sweep and then {} steep ones, \
+             `options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`; the default is 4 sweeps). \
              Same columns as above.\n",
             NEWTON_ITERATIONS / Energy::Authalic.iterations_per_sweep(),
-            Energy::Authalic.iterations_per_sweep()
+            Energy::Authalic.iterations_per_sweep(),
+            Energy::Authalic.steep_iterations_per_sweep()
         );
         metrics_table(&mut s, &real, &Row::newton);
         let _ = writeln!(s, "\nThe targets, with these runs:\n\n```");
