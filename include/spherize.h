@@ -120,7 +120,7 @@
  * degenerating). Its final phase takes projected Newton steps (as with
  * `SPHERIZE_FLAG_NEWTON`, which it implies), six per sweep of `relax_sweeps`, then two
  * per sweep with its area term raised to the third power (which weighs the most crushed
- * and most blown-up triangles more).
+ * and most blown-up triangles more) and a tenth of the angle term's weight.
  */
 #define SPHERIZE_ENERGY_AUTHALIC 3
 

@@ -183,7 +183,9 @@ pub const AUTHALIC_ITERATIONS_PER_SWEEP: u32 = 6;
 /// weighs the most crushed and most blown-up faces more (8 iterations at the
 /// default 4 sweeps).
 ///
-/// Measured with `energy_study --weight authalic --rotate 4` against
+/// Measured (before their angle weight was lowered,
+/// [`crate::optimize::energy::STEEP_ANGLE`], whose notes give the figures
+/// since) with `energy_study --weight authalic --rotate 4` against
 /// `energy_study --weight 0.99 --newton --iterations 24 --rotate 4` (the
 /// same map without them; medians of five maps, the largest in brackets):
 /// the log-area std of cactus 0.143 (0.153) against 0.161 (0.187), dino

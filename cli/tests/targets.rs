@@ -8,8 +8,8 @@
 //! same input, turned" shows how far the figures move when the input is
 //! only turned by a millionth of a radian: on the meshes listed here every
 //! turned map met its target too). The targets still missed are printed.
-//! Some margins are small (cheburashka's authalic log-area std 0.138
-//! against 0.15, blobby's balanced D_A mean 0.0712 against 0.073): a change
+//! Some margins are small (cactus' authalic log-area std 0.147 against
+//! 0.15, blobby's balanced D_A mean 0.0712 against 0.073): a change
 //! that only reorders a sum can move a figure by that much, and then
 //! fails here although the maps are no worse; the turned maps of
 //! docs/results.md say whether it did.
@@ -21,8 +21,9 @@ use spherize::{Energy, Options, Progress, spherize};
 use spherize_cli::io::{ReadOptions, read_mesh};
 use spherize_cli::targets::{AUTHALIC_LOG_AREA_STD, CONFORMAL_OVER_SCM, REFERENCES, authalic};
 
-/// The meshes whose targets are met, per energy; the others are open gaps
-/// of the issue (log-area std: cactus authalic). Balanced: all eight since
+/// The meshes whose targets are met, per energy; a mesh missing here
+/// would be an open gap of the issue (none is today; the conformal target
+/// is judged only where an SCM figure is quoted). Balanced: all eight since
 /// the rebalancing of maps with shrunk limbs (`options::REBALANCE_ABOVE`:
 /// cactus, dino and homer).
 const BALANCED_MET: [&str; 8] = [
@@ -35,10 +36,13 @@ const BALANCED_MET: [&str; 8] = [
     "nefertiti",
     "spot",
 ];
-/// The same six and dino (since the authalic energy's final phase takes
-/// three iterations per sweep, `options::AUTHALIC_ITERATIONS_PER_SWEEP`, now six).
-const AUTHALIC_MET: [&str; 7] = [
+/// Six, then dino (since the authalic energy's final phase takes three
+/// iterations per sweep, `options::AUTHALIC_ITERATIONS_PER_SWEEP`, now
+/// six), then cactus (since its steep iterations' angle weight,
+/// `optimize::energy::STEEP_ANGLE`): all eight.
+const AUTHALIC_MET: [&str; 8] = [
     "blobby",
+    "cactus",
     "cheburashka",
     "dino",
     "fandisk",

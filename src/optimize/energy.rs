@@ -62,7 +62,8 @@
 //!   value 1 and curvature at a face of exactly its share, but growing like
 //!   the p-th power of a face's growth or shrinkage. The sum over the faces
 //!   then weighs the worst faces more against the many nearly right ones,
-//!   which is what the log-area std counts (see [`STEEP_POWER`]).
+//!   which is what the log-area std counts (see [`STEEP_POWER`]). Those
+//!   iterations weigh the angle term less too ([`STEEP_ANGLE`]).
 //!
 //! Both terms are barriers: the energy is infinite for a face that is not
 //! positively oriented (in floating point; the exact check is separate).
@@ -152,6 +153,38 @@ pub const FINAL_CHORD: f64 = 1.0;
 /// term moves long parts' area more slowly. So the final phase runs at
 /// power 1 first, which spreads them, and then at this power.
 pub const STEEP_POWER: f64 = 3.0;
+
+/// The angle term's weight in the steep iterations (at most: the weight
+/// of the phase before them when that is lower): a tenth of
+/// [`MIN_ANGLE`], the authalic energy's weight in the iterations before.
+/// The angle term there is all logarithmic ([`angle_log`]), still a
+/// barrier, so every face stays positive at any weight; what a lower one
+/// changes is how far the area term may stretch faces to give them their
+/// share, and after the iterations at power 1 have spread the long parts
+/// the stretch that is left is mostly what the barrier held back.
+///
+/// The time is about the same: nefertiti's authalic map took 4.91 and
+/// 5.13 s against 4.92 and 4.50 s (`energy_study nefertiti.obj --weight
+/// authalic`, this build and the one before it, alternately).
+///
+/// Measured with `energy_study --weight authalic --rotate 4` (medians of
+/// five maps; the largest in brackets), at 0.002 against the weight 0.02
+/// of the iterations before: the log-area std of cactus 0.136 (0.147)
+/// against 0.143 (0.153), dino 0.078 (0.090) against 0.093 (0.103),
+/// cheburashka 0.031 against 0.045, homer 0.024 against 0.043, spot 0.018
+/// against 0.036, nefertiti 0.011 against 0.023, blobby 0.007 against
+/// 0.014, fandisk 0.013 against 0.021; the D_A mean lower on most (homer
+/// 14.8 against 25.9, cheburashka 11.8 against 16.3, dino 113 against
+/// 117; blobby 0.129 against 0.117, fandisk 0.252 against 0.237). At 0.01
+/// and 0.005 cactus' median was 0.138 and 0.136, dino's 0.084 and 0.081,
+/// cheburashka's 0.038 and 0.034; at 0.001 the same as at 0.002 within
+/// 0.001. The small tubes of `tests/tubes.rs` spread further (`tube_study
+/// --weight authalic`, least slice ratios at 0.002 against 0.02): the 10^3
+/// tube 0.947 against 0.930, the helix 0.919 against 0.902, the spiral
+/// 0.957 against 0.937, the bent one 0.990 against 0.965; the large
+/// 10^4 and bent tubes (`tube_study --large --only 1e4`, `--only bent`)
+/// keep their figures to three digits (still crushed, certified).
+pub const STEEP_ANGLE: f64 = 0.002;
 
 /// The weight of the angle term's square for the area weight `w`: 1 from
 /// 0.75 to 0.85 (the balanced 0.77, [`crate::options::BALANCED_AREA_WEIGHT`], inside),

@@ -472,12 +472,10 @@ pub fn optimize(
         )
     })?;
     // The steep iterations: the same phase with the area term's power
-    // raised (energy::STEEP_POWER), from the map the first ones left.
+    // raised (energy::STEEP_POWER) and the angle barrier's weight lowered
+    // (energy::STEEP_ANGLE), from the map the first ones left.
     let w = if opts.steep_iterations > 0 {
-        let steep = Weights {
-            power: energy::STEEP_POWER,
-            ..w
-        };
+        let steep = steep_weights(w);
         let more = progress.within(first, 1.0, |progress| {
             optimize_embedding(
                 sphere,
@@ -511,6 +509,18 @@ pub fn final_weights(w: f64) -> Weights {
     Weights {
         chord: energy::FINAL_CHORD,
         ..Weights::from_area_weight(w)
+    }
+}
+
+/// The weights of the steep iterations that follow a final phase of
+/// weights `w` ([`OptimizeOptions::steep_iterations`]): the area term at
+/// the power [`energy::STEEP_POWER`], the angle term's weight at most
+/// [`energy::STEEP_ANGLE`].
+pub fn steep_weights(w: Weights) -> Weights {
+    Weights {
+        power: energy::STEEP_POWER,
+        angle: w.angle.min(energy::STEEP_ANGLE),
+        ..w
     }
 }
 
@@ -741,10 +751,7 @@ mod tests {
             let ((plain, ps), (steep, ss)) = (run(0), run(4));
             let o = OptimizeOptions::default();
             let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
-            let w = Weights {
-                power: energy::STEEP_POWER,
-                ..final_weights(0.99)
-            };
+            let w = steep_weights(final_weights(0.99));
             let (ep, es) = (
                 energy_of(&plain, &refs, &tris, w),
                 energy_of(&steep, &refs, &tris, w),
