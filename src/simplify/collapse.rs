@@ -294,7 +294,6 @@ impl<'a> State<'a> {
         self.parked.has_parked = Vec::new();
         self.queue.changed = Vec::new();
         self.link.nstamp = Vec::new();
-        self.inp.vv = Vec::new();
         self.inp.vt = VertexFaces::default();
         self.scratch.bucket = Vec::new();
         self.scratch.stack = Vec::new();
@@ -397,15 +396,6 @@ impl<'a> Input<'a> {
     pub(super) fn new(input: &'a [DVec3], itris: &'a [[u32; 3]], threads: &Threads) -> Input<'a> {
         let n = input.len();
         let vt = VertexFaces::new(n, itris);
-        // Neighbours: the corner following each vertex in each of its faces
-        // (each neighbour once, as the mesh is a closed oriented manifold).
-        // (Built as one u32 per entry: the links' pairs, mapped to their
-        // first corner, kept the pairs' allocation, twice the size.)
-        let vv: Vec<u32> = vt
-            .corners_after::<1>(itris)
-            .into_iter()
-            .map(|[c]| c)
-            .collect();
         let mut rho = vec![0.0f64; itris.len()];
         threads.run(|| {
             rho.par_iter_mut().zip(itris).for_each(|(r, t)| {
@@ -417,7 +407,6 @@ impl<'a> Input<'a> {
             input,
             itris,
             vt,
-            vv,
             rho,
         }
     }

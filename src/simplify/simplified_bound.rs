@@ -23,6 +23,24 @@
 use super::*;
 
 impl Input<'_> {
+    /// The neighbours of input vertex `v`: the corner after `v` in each of
+    /// its faces, in the order of `vt` (each neighbour once, as the mesh is
+    /// a closed oriented manifold). Read from the triangles rather than
+    /// kept: 4 bytes per face-corner fewer while the collapses run.
+    #[inline]
+    fn neighbours(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
+        self.vt.of(v).iter().map(move |&f| {
+            let t = self.itris[f as usize];
+            if t[0] == v {
+                t[1]
+            } else if t[1] == v {
+                t[2]
+            } else {
+                t[0]
+            }
+        })
+    }
+
     /// An upper bound of `dist(x, input)^2`, with the input vertex and the
     /// input triangle (or `NONE`) it was found from. Starts from `start`
     /// (the previous sample's vertex) or, without one, from the nearest of
@@ -64,7 +82,7 @@ impl Input<'_> {
             let mut bt = NONE;
             loop {
                 let cur = bp;
-                for &w in &self.vv[self.vt.range(cur)] {
+                for w in self.neighbours(cur) {
                     let d = d2(w);
                     if d < best {
                         best = d;
@@ -81,7 +99,7 @@ impl Input<'_> {
                     (best, bt) = (d, t);
                 }
                 if best > limit2 && !from_start {
-                    for &w in &self.vv[self.vt.range(bp)] {
+                    for w in self.neighbours(bp) {
                         let (d, t) = self.ring_tri_dist2(x, w, limit2);
                         if d < best {
                             (best, bt) = (d, t);

@@ -39,11 +39,9 @@ pub(super) struct Parked {
 pub(super) struct Input<'a> {
     pub(super) input: &'a [DVec3],
     pub(super) itris: &'a [[u32; 3]],
-    /// The input triangles around each input vertex.
+    /// The input triangles around each input vertex (their corners after
+    /// the vertex are its neighbours: [`Input::neighbours`]).
     pub(super) vt: VertexFaces,
-    /// Per entry of `vt` (vertex `v`, face `t`): the corner of `t` after `v`;
-    /// the neighbours of `v` are `vv[vt.range(v)]`.
-    pub(super) vv: Vec<u32>,
     /// Per input triangle: largest distance of one of its points to its nearest corner.
     pub(super) rho: Vec<f64>,
 }
