@@ -553,7 +553,8 @@ fn render(rows: &[Row], notes: &[String], meshes_dir: &str, note: Option<&str>) 
              maps a crushed one (above {}) again with spread levels, `pipeline::rebalance`; the \
              conformal and authalic energies' final phases take Newton steps, \
              `Options::final_newton`, the authalic one six iterations per sweep and then two \
-             whose area term is cubed, `options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`), every \
+             whose area term is cubed and whose angle barrier weighs a tenth, \
+             `options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`), every \
              other option default, \
              on the real meshes. Columns marked † are **quoted reference figures, not measured by \
              this command**: Praun and Hoppe's own SphereParam program as measured by us \
