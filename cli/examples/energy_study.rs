@@ -39,6 +39,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use spherize::{Energy, Options, Progress, metrics, spherize};
+use spherize_cli::args::energy_or_weight;
 use spherize_cli::io::{ReadOptions, read_mesh};
 use spherize_cli::targets::reference_of;
 use spherize_cli::turn::{least_median_largest, turned};
@@ -55,12 +56,7 @@ fn main() {
         match a.as_str() {
             "--weight" => weights.push(
                 args.next()
-                    .and_then(|s| match s.as_str() {
-                        "balanced" => Some((Energy::Balanced, None)),
-                        "conformal" => Some((Energy::Conformal, None)),
-                        "authalic" => Some((Energy::Authalic, None)),
-                        _ => s.parse().ok().map(|w| (Energy::Balanced, Some(w))),
-                    })
+                    .and_then(|s| energy_or_weight(&s))
                     .expect("--weight W (a number, or balanced, conformal, authalic)"),
             ),
             "--iterations" => {

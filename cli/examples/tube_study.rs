@@ -23,6 +23,7 @@
 use std::time::Instant;
 
 use spherize::{Energy, Options, Progress, metrics, shapes, spherize};
+use spherize_cli::args::energy_or_weight;
 
 const SLICES: usize = 10;
 
@@ -31,18 +32,7 @@ fn main() {
     let mut weights: Vec<(Energy, Option<f64>)> = args
         .windows(2)
         .filter(|w| w[0] == "--weight")
-        .map(|w| match w[1].as_str() {
-            "balanced" => (Energy::Balanced, None),
-            "conformal" => (Energy::Conformal, None),
-            "authalic" => (Energy::Authalic, None),
-            n => (
-                Energy::Balanced,
-                Some(
-                    n.parse()
-                        .expect("--weight W (a number or an energy's name)"),
-                ),
-            ),
-        })
+        .map(|w| energy_or_weight(&w[1]).expect("--weight W (a number or an energy's name)"))
         .collect();
     if weights.is_empty() {
         weights = [0.0, 0.77, 0.99]

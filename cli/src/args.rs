@@ -43,6 +43,16 @@ impl EnergyArg {
     }
 }
 
+/// A study's `--weight` (`energy_study`, `tube_study`): an energy's name
+/// (`--energy`'s spelling), that energy as the library runs it; or an area
+/// weight, set on the default (balanced) energy. `None` for anything else.
+pub fn energy_or_weight(s: &str) -> Option<(Energy, Option<f64>)> {
+    match EnergyArg::from_str(s, false) {
+        Ok(e) => Some((e.energy(), None)),
+        Err(_) => s.parse().ok().map(|w| (Energy::Balanced, Some(w))),
+    }
+}
+
 /// How each mesh is read and mapped, for both commands.
 #[derive(Args, Clone, Debug, PartialEq)]
 pub struct MapArgs {

@@ -498,7 +498,9 @@ struct Terms {
     /// [`Weights::chord`].
     chord_share: f64,
     /// The derivatives of the area term with respect to the growth area
-    /// and the spherical area, and the second derivatives (see [`area_slopes`]).
+    /// and the spherical area, and the second derivatives (see [`area_slopes`]);
+    /// unused at power 1, where the terms keep their own closed forms (so
+    /// that every map outside the steep iterations stays the same, bit for bit).
     slopes: [f64; 4],
     /// [`Weights::power`].
     power: f64,

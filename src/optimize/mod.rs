@@ -453,36 +453,27 @@ pub fn optimize(
         opts.min_share,
     );
     let w = final_weights(opts.area_weight);
-    // The steep iterations, if any, report the last part of the stage, by
-    // their share of the iterations.
+    // The iterations, then the steep ones if any: the same phase with the area
+    // term's power raised (energy::STEEP_POWER) and the angle barrier's
+    // weight lowered (energy::STEEP_ANGLE), from the map the first ones
+    // left, reporting the last part of the stage by their share of the
+    // iterations.
     let all = f64::from(opts.iterations) + f64::from(opts.steep_iterations);
     let first = f64::from(opts.iterations) / all;
-    let mut stats = progress.within(0.0, first, |progress| {
-        optimize_embedding(
-            sphere,
-            &mesh,
-            &refs,
-            w,
-            opts.iterations,
-            opts.newton,
-            true,
-            threads,
-            progress,
-            Some(Stage::Relax),
-        )
-    })?;
-    // The steep iterations: the same phase with the area term's power
-    // raised (energy::STEEP_POWER) and the angle barrier's weight lowered
-    // (energy::STEEP_ANGLE), from the map the first ones left.
-    let w = if opts.steep_iterations > 0 {
-        let steep = steep_weights(w);
-        let more = progress.within(first, 1.0, |progress| {
+    let phases = [
+        (w, opts.iterations, 0.0, first),
+        (steep_weights(w), opts.steep_iterations, first, 1.0),
+    ];
+    let mut stats = OptimizeStats::default();
+    let mut w = w;
+    for (phase, iterations, lo, hi) in phases.into_iter().filter(|p| p.1 > 0) {
+        let more = progress.within(lo, hi, |progress| {
             optimize_embedding(
                 sphere,
                 &mesh,
                 &refs,
-                steep,
-                opts.steep_iterations,
+                phase,
+                iterations,
                 opts.newton,
                 true,
                 threads,
@@ -493,10 +484,9 @@ pub fn optimize(
         stats.moves += more.moves;
         stats.iterations += more.iterations;
         stats.global_steps += more.global_steps;
-        steep
-    } else {
-        w
-    };
+        w = phase;
+    }
+    // The sweeps around crushed faces, at the last phase's weights.
     stats.moves += crushed_sweeps(sphere, reference, &mesh, &refs, w, threads);
     progress.report(Stage::Relax, 1.0)?;
     Ok(stats)
@@ -671,6 +661,35 @@ mod tests {
         (sphere, reference, tris)
     }
 
+    /// The final phase with the options `o` on `threads` threads, from `start`.
+    fn final_phase(
+        start: &[DVec3],
+        reference: &[DVec3],
+        tris: &[[u32; 3]],
+        o: &OptimizeOptions,
+        threads: u32,
+    ) -> (Vec<DVec3>, OptimizeStats) {
+        let mut sphere = start.to_vec();
+        let stats = optimize(
+            &mut sphere,
+            reference,
+            tris,
+            o,
+            &Threads::new(threads).unwrap(),
+            &mut Progress::none(),
+        )
+        .unwrap();
+        (sphere, stats)
+    }
+
+    /// Asserts that every face of `tris` on `sphere` is positive (exact test).
+    fn assert_positive(sphere: &[DVec3], tris: &[[u32; 3]], name: &str) {
+        for t in tris {
+            let [a, b, c] = t.map(|v| sphere[v as usize]);
+            assert_eq!(orient_origin(a, b, c), 1, "{name}: face {t:?}");
+        }
+    }
+
     #[test]
     fn the_map_is_the_same_for_any_thread_count() {
         let s = shapes::bent_dumbbell(3);
@@ -698,30 +717,19 @@ mod tests {
     #[test]
     fn the_final_phase_keeps_every_face_positive_and_lowers_the_energy() {
         for s in [shapes::twisted_starfish(3), shapes::bent_dumbbell(3)] {
-            let (mut sphere, reference, tris) = before_final_phase(&s);
+            let (start, reference, tris) = before_final_phase(&s);
             let o = OptimizeOptions::default();
             let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
             let w = final_weights(o.area_weight);
-            let before = energy_of(&sphere, &refs, &tris, w);
-            let stats = optimize(
-                &mut sphere,
-                &reference,
-                &tris,
-                &o,
-                &Threads::new(2).unwrap(),
-                &mut Progress::none(),
-            )
-            .unwrap();
+            let before = energy_of(&start, &refs, &tris, w);
+            let (sphere, stats) = final_phase(&start, &reference, &tris, &o, 2);
             let after = energy_of(&sphere, &refs, &tris, w);
             assert!(
                 stats.moves > 0 && after < before,
                 "{}: {before} -> {after}",
                 s.name
             );
-            for t in &tris {
-                let [a, b, c] = t.map(|v| sphere[v as usize]);
-                assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
-            }
+            assert_positive(&sphere, &tris, s.name);
         }
     }
 
@@ -736,17 +744,7 @@ mod tests {
                     steep_iterations,
                     ..OptimizeOptions::default()
                 };
-                let mut sphere = start.clone();
-                let stats = optimize(
-                    &mut sphere,
-                    &reference,
-                    &tris,
-                    &o,
-                    &Threads::new(2).unwrap(),
-                    &mut Progress::none(),
-                )
-                .unwrap();
-                (sphere, stats)
+                final_phase(&start, &reference, &tris, &o, 2)
             };
             let ((plain, ps), (steep, ss)) = (run(0), run(4));
             let o = OptimizeOptions::default();
@@ -763,10 +761,7 @@ mod tests {
                 ps.iterations,
                 ss.iterations
             );
-            for t in &tris {
-                let [a, b, c] = t.map(|v| steep[v as usize]);
-                assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
-            }
+            assert_positive(&steep, &tris, s.name);
         }
     }
 
@@ -779,17 +774,7 @@ mod tests {
                     newton,
                     ..OptimizeOptions::default()
                 };
-                let mut sphere = start.clone();
-                optimize(
-                    &mut sphere,
-                    &reference,
-                    &tris,
-                    &o,
-                    &Threads::new(threads).unwrap(),
-                    &mut Progress::none(),
-                )
-                .unwrap();
-                sphere
+                final_phase(&start, &reference, &tris, &o, threads).0
             };
             let o = OptimizeOptions::default();
             let refs = face_refs(&reference, &tris, o.min_angle_deg.to_radians(), o.min_share);
@@ -809,10 +794,7 @@ mod tests {
                 "{}: {before} -> gradient {eg}, newton {en}",
                 s.name
             );
-            for t in &tris {
-                let [a, b, c] = t.map(|v| newton[v as usize]);
-                assert_eq!(orient_origin(a, b, c), 1, "{}: face {t:?}", s.name);
-            }
+            assert_positive(&newton, &tris, s.name);
             let one = run(true, 1);
             assert!(
                 one.iter()
