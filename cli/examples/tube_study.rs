@@ -9,7 +9,7 @@
 //! attempt of steps 2 to 5 when the pipeline retried them (see
 //! `pipeline::curvature_method`).
 //!
-//!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...] [--iterations N] [--newton] [--only NAME]
+//!     cargo run --release -p spherize-cli --example tube_study -- [--hard] [--large] [--weight W ...] [--iterations N] [--newton] [--only NAME] [--slices]
 //!
 //! `--iterations N` sets the final phase's iterations (default 4; with an
 //! energy's name, the sweeps: `Options::relax_sweeps`),
@@ -18,7 +18,7 @@
 //! `options::AUTHALIC_STEEP_ITERATIONS_PER_SWEEP`, which a number never
 //! gets), `--newton` makes it take projected Newton steps and `--only NAME` maps
 //! only the shapes whose name contains NAME (with `--large`, the large
-//! tubes of that name too).
+//! tubes of that name too). `--slices` prints every slice's ratio, end to end.
 
 use std::time::Instant;
 
@@ -44,6 +44,7 @@ fn main() {
         .find(|w| w[0] == "--iterations")
         .map(|w| w[1].parse().expect("--iterations N"));
     let newton = args.iter().any(|a| a == "--newton");
+    let all_slices = args.iter().any(|a| a == "--slices");
     let mut list: Vec<(shapes::Shape, Option<shapes::Tube>)> = if args.iter().any(|a| a == "--hard")
     {
         shapes::hard_shapes()
@@ -87,11 +88,17 @@ fn main() {
                         let (input, image) = tube.slice_shares::<SLICES>(&out.sphere);
                         let ratio: Vec<f64> = (0..SLICES).map(|i| image[i] / input[i]).collect();
                         let least = ratio.iter().cloned().fold(f64::INFINITY, f64::min);
-                        format!(
+                        let mut line = format!(
                             " slices: least ratio {least:.3e}, ends {:.3e} / {:.3e}",
                             ratio[0],
                             ratio[SLICES - 1]
-                        )
+                        );
+                        if all_slices {
+                            let each: Vec<String> =
+                                ratio.iter().map(|r| format!("{r:.3}")).collect();
+                            line += &format!(" (each: {})", each.join(" "));
+                        }
+                        line
                     });
                     println!(
                         "{:<22} V {:>6} w {w:<5} ok {:.2}s log-area std {:.3} D_A {:.3e}{slices} \
