@@ -32,8 +32,8 @@ use crate::order::SpatialOrder;
 use crate::predicates::scale_pow2;
 use crate::progress::{Progress, Stage};
 use crate::reinsert::{
-    ReinsertOptions, SPREAD_AREA_WEIGHT, coarse_area_weight, reinsert_with,
-    retry_coarse_area_weight,
+    ReinsertOptions, SPREAD_AREA_WEIGHT, SPREAD_LEVEL_AREA_WEIGHT, coarse_area_weight,
+    reinsert_with, retry_coarse_area_weight,
 };
 use crate::report::{Path, Report};
 use crate::simplify::{Simplified, SimplifyOptions, simplify};
@@ -350,7 +350,7 @@ fn curvature_method(
             ReinsertOptions::spread(w),
             format!(
                 "with area weight {} at every level",
-                SPREAD_AREA_WEIGHT.max(w)
+                SPREAD_LEVEL_AREA_WEIGHT.max(w)
             ),
         ),
     ] {

@@ -104,7 +104,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::error::{Result, Status, err};
-use crate::optimize::guard::{Move, fan_ok, line_search, positive, unit};
+use crate::optimize::guard::{Move, fan_ok, line_search, unit, valid_face};
 use crate::optimize::{
     self, FaceRef, Threads, Weights,
     energy::{angle_square, reference_cots, term_weights},
@@ -162,6 +162,14 @@ pub struct ReinsertOptions {
     /// most `coarse_iterations` in all ([`optimize_level`]).
     pub coarse_work: usize,
     pub coarse_iterations: u32,
+    /// Levels of fewer than `newton_below` vertices take projected Newton
+    /// steps ([`crate::optimize::newton`]), up to `newton_iterations` (the
+    /// optimizer stops earlier once it gains little), instead of the
+    /// gradient steps and the coarse work above (0: no level does).
+    /// [`ReinsertOptions::for_area_weight`] sets them for the area-spreading
+    /// weights ([`newton_levels`]).
+    pub newton_below: usize,
+    pub newton_iterations: u32,
     /// Reference angles below this (degrees) are regularized at the levels.
     pub level_min_angle_deg: f64,
     /// Whether the levels weight the terms of their faces as the final
@@ -216,6 +224,8 @@ impl Default for ReinsertOptions {
             coarse_area_weight: coarse_area_weight(BALANCED_AREA_WEIGHT),
             coarse_work: 20_000,
             coarse_iterations: 10,
+            newton_below: 0,
+            newton_iterations: 0,
             level_min_angle_deg: 3.0,
             term_weights: true,
             mobius: true,
@@ -236,12 +246,16 @@ impl Default for ReinsertOptions {
 impl ReinsertOptions {
     /// The options of the pipeline's first attempt at step 5 for a map of
     /// area weight `w`: the defaults, with the coarse levels' area weight
-    /// of [`coarse_area_weight`] and their work of [`coarse_work`].
+    /// of [`coarse_area_weight`], their work of [`coarse_work`] and their
+    /// Newton steps of [`newton_levels`].
     pub fn for_area_weight(w: f64) -> Self {
+        let (newton_below, newton_iterations) = newton_levels(w);
         ReinsertOptions {
             area_weight: w,
             coarse_area_weight: coarse_area_weight(w),
             coarse_work: coarse_work(w),
+            newton_below,
+            newton_iterations,
             ..ReinsertOptions::default()
         }
     }
@@ -295,9 +309,11 @@ impl ReinsertOptions {
     /// The options of the pipeline's fourth and last attempt at step 5,
     /// after the first three could not place a split, for a map of area
     /// weight `w`: those of the first attempt for an area weight of at
-    /// least [`SPREAD_AREA_WEIGHT`] (the levels, coarse and fine, weigh
+    /// least [`SPREAD_LEVEL_AREA_WEIGHT`] (the levels, coarse and fine, weigh
     /// area at least that, with the logarithmic angle term of
-    /// [`crate::optimize::energy::angle_log`]);
+    /// [`crate::optimize::energy::angle_log`], and take Newton steps below
+    /// 2000 vertices, [`newton_levels`]; 0.97 and gradient steps until the
+    /// Newton levels came in);
     /// the final phase keeps the map's own weight. The levels weight both
     /// terms of a face by its share, as the first attempt did before
     /// [`term_weights`]. Of all the options
@@ -317,7 +333,7 @@ impl ReinsertOptions {
     pub fn spread(w: f64) -> Self {
         ReinsertOptions {
             term_weights: false,
-            ..ReinsertOptions::for_area_weight(w.max(SPREAD_AREA_WEIGHT))
+            ..ReinsertOptions::for_area_weight(w.max(SPREAD_LEVEL_AREA_WEIGHT))
         }
     }
 
@@ -955,7 +971,9 @@ fn optimize_current_level(
 /// Runs the optimizer on the current level of `pm`: `opts.level_sweeps`
 /// iterations (each a global step and a local sweep), more on small levels
 /// (up to `opts.coarse_iterations`, for at most `opts.coarse_work` vertex
-/// visits), where they are cheap and where the area they spread matters most.
+/// visits), where they are cheap and where the area they spread matters
+/// most; below `opts.newton_below` vertices, up to `opts.newton_iterations`
+/// projected Newton steps instead.
 fn optimize_level(
     sub: &SubMesh,
     sphere: &mut [DVec3],
@@ -966,7 +984,12 @@ fn optimize_level(
 ) -> u64 {
     let mut local: Vec<DVec3> = sub.vertices.iter().map(|&v| sphere[v as usize]).collect();
     let extra = (opts.coarse_work / sub.vertices.len().max(1)) as u32;
-    let iterations = opts.level_sweeps.max(extra.min(opts.coarse_iterations));
+    let newton = sub.vertices.len() < opts.newton_below;
+    let iterations = if newton {
+        opts.newton_iterations
+    } else {
+        opts.level_sweeps.max(extra.min(opts.coarse_iterations))
+    };
     let mesh = optimize::FixedMesh::new(local.len(), &sub.tris);
     let Ok(st) = optimize::optimize_embedding(
         &mut local,
@@ -974,7 +997,7 @@ fn optimize_level(
         local_refs,
         weights,
         iterations,
-        false,
+        newton,
         false,
         threads,
         &mut Progress::none(),
@@ -1019,7 +1042,59 @@ pub fn coarse_work(w: f64) -> usize {
     (20_000.0 * (1.0 + crate::optimize::energy::angle_log(w))) as usize
 }
 
-/// The least area weight of the levels in [`ReinsertOptions::spread`] (the
+/// The Newton steps of the levels ([`ReinsertOptions::newton_below`],
+/// [`ReinsertOptions::newton_iterations`]) in the first attempt at step 5
+/// for a map of area weight `w`: below 2000 vertices, up to 100 iterations,
+/// from the weight [`SPREAD_AREA_WEIGHT`] on (so for the authalic 0.99 and
+/// in [`ReinsertOptions::spread`], the balanced energy's respreading of a
+/// crushed map); none below it.
+///
+/// The area of a long part is spread, or not, at the levels below a few
+/// thousand vertices: `tube_study --large --slices` showed the large
+/// authalic 10^3 tube with a smooth bump of slice ratios (0.21 at one end,
+/// 3.5 in the middle, 0.09 at the other) that the final phase did not
+/// change, and the levels' gradient steps left it as they found it from
+/// about 200 vertices on (`docs/experiments/level-newton.md`). Newton steps
+/// converge there. Measured with `tube_study --large --weight authalic`
+/// (with [`crate::optimize::guard::MIN_EDGE_DOT`], without which Newton
+/// levels of 100 iterations lost the small helix to an antipodal edge),
+/// least slice ratios against the build before (the tests ask for 1/3):
+/// large 10^4 cylinder 0.803 (0.030), 10^3 0.822 (0.090), bent 0.696
+/// (0.116), spiral 0.753 (1.8e-11); small 10^2 0.985 (0.989), 10^3 0.705
+/// (0.947), bent 0.991 (0.990), helix 0.894 (0.919), spiral 0.967 (0.957).
+/// With 24 iterations the large bent tube and spiral had 0.36 and 0.11.
+///
+/// The shared meshes' authalic maps (docs/results.md) are a little worse
+/// and still within 0.15: log-area std cactus 0.141 (0.147 before), dino
+/// 0.092 (0.074), cheburashka 0.032 (0.030), homer 0.026 (0.024),
+/// nefertiti 0.024 (0.011), spot 0.022 (0.018), blobby and fandisk the same.
+///
+/// Not for the lower weights: with them on the balanced energy's first
+/// attempt the large tubes spread (0.70 to 0.78) but the small straight
+/// 10^2, bent, helix and spiral tubes were crushed (0.04 to 0.14, against
+/// 0.83 to 0.95), and the conformal tubes stayed crushed at several times
+/// the time of step 5.
+pub fn newton_levels(w: f64) -> (usize, u32) {
+    if w >= SPREAD_AREA_WEIGHT {
+        (2000, 100)
+    } else {
+        (0, 0)
+    }
+}
+
+/// The least area weight of the levels in [`ReinsertOptions::spread`]:
+/// the authalic energy's, so that they take its Newton steps below 2000
+/// vertices ([`newton_levels`]). Measured with `tube_study --large
+/// --weight balanced` (the balanced energy respreads a crushed map with
+/// these levels, `pipeline::rebalance`), least slice ratio of the nine
+/// tubes (the tests ask for 1/4): the least of them 0.494 at 0.99 and
+/// 0.356 at 0.98; at 0.97 (the weight before, with
+/// the Newton levels) the small helix was crushed (5.8e-3; its respread
+/// map had a log-area std of 2.54, against 0.64 at 0.99).
+pub const SPREAD_LEVEL_AREA_WEIGHT: f64 = 0.99;
+
+/// The least area weight of the final phase in [`ReinsertOptions::spread`]'s
+/// attempts (the
 /// authalic energy's until it became 0.99; the angle term is all
 /// logarithmic from this weight on, [`crate::optimize::energy::angle_log`]).
 pub const SPREAD_AREA_WEIGHT: f64 = 0.97;
@@ -1147,7 +1222,7 @@ fn level_refs(
 fn star_valid(pm: &ProgressiveMesh, sphere: &[DVec3], v: u32) -> bool {
     pm.faces_of(v).iter().all(|&f| {
         let [a, b, c] = pm.tri(f).map(|w| sphere[w as usize]);
-        orient_origin(a, b, c) == 1
+        valid_face(a, b, c)
     })
 }
 
@@ -1366,7 +1441,7 @@ fn mobius_apply(
                         return true;
                     }
                     let t = pm.tri(f).map(|v| moved[slot[v as usize] as usize]);
-                    positive(t[0], t[1], t[2])
+                    valid_face(t[0], t[1], t[2])
                 })
         });
         if ok {
@@ -1819,11 +1894,11 @@ fn pair_place<S: Index<usize, Output = DVec3> + ?Sized>(
         let ok = work
             .coarse
             .iter()
-            .all(|&(a, b)| positive(qk, pos(a, qk, qr), pos(b, qk, qr)))
+            .all(|&(a, b)| valid_face(qk, pos(a, qk, qr), pos(b, qk, qr)))
             && work
                 .opp
                 .iter()
-                .all(|&(a, b)| positive(qr, pos(a, qk, qr), pos(b, qk, qr)));
+                .all(|&(a, b)| valid_face(qr, pos(a, qk, qr), pos(b, qk, qr)));
         if ok {
             return Some((qk, qr));
         }

@@ -37,7 +37,18 @@
 //! rather than leave it where angles alone would put it.
 //!
 //! Status: these tests state what the issue asks, and the optimizer passes
-//! ten of them: the authalic maps of the five small tubes (least slice
+//! eighteen of them: the authalic and balanced maps of the four large tubes
+//! (least slice ratios by `tube_study --large`: authalic 10^4 0.803, 10^3
+//! 0.822, bent 0.696, spiral 0.753; balanced 0.803, 0.509, 0.643, 0.494;
+//! before, 0.030, 0.090, 0.116, 1.8e-11 and 0.027, 0.029, 0.179, 4.8e-10)
+//! since the levels below 2000 vertices take Newton steps at the authalic
+//! weight (`reinsert::newton_levels`, which the balanced energy's
+//! respreading takes too, `reinsert::SPREAD_LEVEL_AREA_WEIGHT`) and every
+//! accepted position keeps each edge short of antipodal
+//! (`optimize::guard::MIN_EDGE_DOT`); with these changes the small tubes
+//! below have authalic 0.985, 0.705, 0.991, 0.894, 0.967 and balanced
+//! 0.571, 0.764, 0.801, 0.737, 0.881, in the order listed. Before them,
+//! the optimizer passed ten: the authalic maps of the five small tubes (least slice
 //! ratios straight 10^2 0.963, straight 10^3 0.902, bent 0.964, helix
 //! 0.800, spiral 0.914 since the authalic final phase takes six iterations
 //! per sweep, `options::AUTHALIC_ITERATIONS_PER_SWEEP`; with three the
@@ -48,7 +59,7 @@
 //! bent 0.831, helix 0.659, spiral 0.916 since the balanced energy's
 //! rebalancing maps a crushed tube again with the levels spread,
 //! `pipeline::rebalance`, `options::RESPREAD_ABOVE`; 1.3e-2 to 5e-14
-//! before). Every other tube is
+//! before). The conformal maps of all nine tubes are
 //! mapped, certified, but with a crushed slice (`cargo test --release --test
 //! tubes -- --ignored` prints each one's shares); those are ignored rather
 //! than loosened until it does. The criterion's own test runs always, and
@@ -197,29 +208,41 @@ tube_tests! {
     // (options::AUTHALIC_ITERATIONS_PER_SWEEP).
     spiral_small_authalic: small("spiral-tube"), Authalic;
 
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the balanced energy's respreading takes the authalic
+    // levels (reinsert::SPREAD_LEVEL_AREA_WEIGHT, reinsert::newton_levels).
     straight_1e4_balanced: large("straight-tube-1e4"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e4_conformal: large("straight-tube-1e4"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic levels below 2000 vertices take Newton steps
+    // (reinsert::newton_levels) and every edge stays short of antipodal
+    // (optimize::guard::MIN_EDGE_DOT).
     straight_1e4_authalic: large("straight-tube-1e4"), Authalic;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the balanced energy's respreading takes the authalic
+    // levels (reinsert::SPREAD_LEVEL_AREA_WEIGHT, reinsert::newton_levels).
     straight_1e3_balanced: large("straight-tube-1e3"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     straight_1e3_conformal: large("straight-tube-1e3"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic levels below 2000 vertices take Newton steps
+    // (reinsert::newton_levels) and every edge stays short of antipodal
+    // (optimize::guard::MIN_EDGE_DOT).
     straight_1e3_authalic: large("straight-tube-1e3"), Authalic;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the balanced energy's respreading takes the authalic
+    // levels (reinsert::SPREAD_LEVEL_AREA_WEIGHT, reinsert::newton_levels).
     bent_balanced: large("bent-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     bent_conformal: large("bent-tube"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic levels below 2000 vertices take Newton steps
+    // (reinsert::newton_levels) and every edge stays short of antipodal
+    // (optimize::guard::MIN_EDGE_DOT).
     bent_authalic: large("bent-tube"), Authalic;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the balanced energy's respreading takes the authalic
+    // levels (reinsert::SPREAD_LEVEL_AREA_WEIGHT, reinsert::newton_levels).
     spiral_balanced: large("spiral-tube"), Balanced;
     #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
     spiral_conformal: large("spiral-tube"), Conformal;
-    #[ignore = "open gap of issue 10: these tubes are mapped, certified, but with a crushed slice; run with --ignored"]
+    // Spread since the authalic levels below 2000 vertices take Newton steps
+    // (reinsert::newton_levels) and every edge stays short of antipodal
+    // (optimize::guard::MIN_EDGE_DOT).
     spiral_authalic: large("spiral-tube"), Authalic;
 }
 

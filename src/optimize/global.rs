@@ -44,7 +44,7 @@ use glam::DVec3;
 
 use super::cg::{self, Buffers};
 use super::energy::{FaceRef, Weights, face_energy, face_gradient};
-use super::guard::{positive, unit};
+use super::guard::{unit, valid_face};
 use super::{FixedMesh, Topology, corner_of, faces_around};
 use crate::adjacency::Neighbours;
 use rayon::prelude::*;
@@ -637,7 +637,7 @@ pub(super) fn search(
             && accept(mesh_energy(trial_ro, tris, refs, w, fe), t)
             && tris.par_iter().with_min_len(FACE_MIN_LEN).all(|tr| {
                 let [a, b, c] = tr.map(|v| trial_ro[v as usize]);
-                positive(a, b, c)
+                valid_face(a, b, c)
             });
         if accepted {
             sphere.copy_from_slice(trial);

@@ -7,6 +7,20 @@
 //! vertex winds around it exactly once. Moving many vertices at once with
 //! every face positive keeps the covering degree (a continuous integer
 //! along a path of embeddings with positive faces), hence 1.
+//!
+//! Both arguments need every edge to be a well-defined minor arc: an edge
+//! whose ends are antipodal has none, and its two faces can then be
+//! positive while each takes a different half great circle (the layout is
+//! no longer an embedding, and the certificate finds it covering the
+//! sphere 0 or 2 times). Measured: with Newton steps at the coarse levels
+//! of step 5 (`docs/experiments/level-newton.md`), the helix tube's level
+//! of 44 vertices had an edge whose ends had a dot product of -1 in
+//! floating point, every face positive by the exact test, and signed
+//! areas summing to 18.51 (1.47 times 4 pi); the map was refused at the
+//! end. The default levels had such edges too (dot products of -1 at the
+//! helix's levels of 1613, 2017 and 2522 vertices), without losing a map.
+//! So a valid position also keeps every edge's ends [`MIN_EDGE_DOT`] away
+//! from antipodal ([`valid_face`]).
 
 use glam::DVec3;
 
@@ -19,7 +33,7 @@ pub(crate) fn unit(p: DVec3) -> Option<DVec3> {
     (l.is_finite() && l > 1e-150).then(|| p / l)
 }
 
-/// Every face `(q, a, b)` for the listed opposite edges positive (exact).
+/// Every face `(q, a, b)` for the listed opposite edges valid ([`valid_face`]).
 #[inline]
 pub(crate) fn fan_ok<S: std::ops::Index<usize, Output = DVec3> + ?Sized>(
     q: DVec3,
@@ -27,7 +41,35 @@ pub(crate) fn fan_ok<S: std::ops::Index<usize, Output = DVec3> + ?Sized>(
     sphere: &S,
 ) -> bool {
     opp.iter()
-        .all(|&(a, b)| positive(q, sphere[a as usize], sphere[b as usize]))
+        .all(|&(a, b)| valid_face(q, sphere[a as usize], sphere[b as usize]))
+}
+
+/// The least dot product of an edge's ends in a valid layout
+/// ([`valid_face`]): `-1 + 1e-12`, an edge at least 1.4e-6 radians short
+/// of a half great circle, whose minor arc is well defined in doubles
+/// (the cross product of its ends has a length of at least 1.4e-6).
+///
+/// Measured with `tube_study --large --weight authalic --weight balanced`
+/// (with the Newton levels, `reinsert::newton_levels`): at `1e-12` every
+/// one of the 18 maps meets its slice bound; at `1e-15` the authalic 10^4
+/// cylinder (0.030) and the balanced small 10^2 tube (0.025) were crushed.
+/// Without the Newton levels, `1e-6` crushed the balanced small 10^2 tube
+/// (0.024, against 0.945 with no bound) and made the large tubes' final
+/// phases two to three times longer. The balanced maps of the shared
+/// meshes are the same with the bound; the conformal map of nefertiti
+/// changed (D_A mean 0.0685 against 0.0515, `energy_study --weight conformal`).
+pub(crate) const MIN_EDGE_DOT: f64 = -1.0 + 1e-12;
+
+/// Whether the face `(a, b, c)` of unit vectors is valid: positive (exact,
+/// [`positive`]) and no edge's ends nearly antipodal ([`MIN_EDGE_DOT`];
+/// see the module notes). Every position the optimizer and step 5 accept
+/// passes it for every face it moves.
+#[inline]
+pub(crate) fn valid_face(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    a.dot(b) > MIN_EDGE_DOT
+        && b.dot(c) > MIN_EDGE_DOT
+        && c.dot(a) > MIN_EDGE_DOT
+        && positive(a, b, c)
 }
 
 /// The outcome of a guarded move.

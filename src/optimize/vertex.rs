@@ -14,7 +14,7 @@
 use glam::DVec3;
 
 use super::energy::{FaceRef, Opposite, Weights, face_energy_at, face_newton_at};
-use super::guard::{positive, unit};
+use super::guard::{unit, valid_face};
 
 /// One face `(v, a, b)` of a star: the reference, rotated so that its
 /// first corner is `v`, and the opposite edge (its positions and what the
@@ -38,7 +38,7 @@ impl StarFace {
 /// Every face of the star positive with its vertex at `q` (exact).
 #[inline]
 fn star_positive(q: DVec3, star: &[StarFace]) -> bool {
-    star.iter().all(|f| positive(q, f.o.a, f.o.b))
+    star.iter().all(|f| valid_face(q, f.o.a, f.o.b))
 }
 
 /// The star's energy with `v` at `q`, or some value above `limit` once
