@@ -1068,6 +1068,11 @@ pub fn coarse_work(w: f64) -> usize {
 /// and still within 0.15: log-area std cactus 0.141 (0.147 before), dino
 /// 0.092 (0.074), cheburashka 0.032 (0.030), homer 0.026 (0.024),
 /// nefertiti 0.024 (0.011), spot 0.022 (0.018), blobby and fandisk the same.
+/// Nefertiti's authalic map takes about twice as long: `energy_study
+/// --weight authalic`, alternating with the build before, 9.11, 11.02 and
+/// 8.48 s against 4.06, 4.48 and 5.34 s (the final phase's moves 680,166
+/// against 269,849), the same without the antipodal bound. The balanced
+/// energy's first attempt has no Newton levels: its maps are unchanged.
 ///
 /// Not for the lower weights: with them on the balanced energy's first
 /// attempt the large tubes spread (0.70 to 0.78) but the small straight
