@@ -6,7 +6,9 @@
 //!
 //! Prints one line per failure (with the seed and case that reproduce it:
 //! `--first K --cases 1`), the outcomes, the wall time, and exits 1 on any
-//! failure or hang (a case running longer than 120 s).
+//! failure or hang (a case running longer than 120 s). The cases map with
+//! the default energy, or with the one `SPHERIZE_CAMPAIGN_ENERGY` names
+//! (`balanced`, `conformal`, `authalic`: `spherize::random::campaign_energy`).
 
 use std::time::{Duration, Instant};
 
@@ -44,8 +46,9 @@ fn main() {
         println!("FAILURE: {f}");
     }
     println!(
-        "seed {seed}, cases {first}..{}: {} run, {} failures, in {:.1} s wall on {threads} threads (slowest case {} took {:.2} s)",
+        "seed {seed}, cases {first}..{}, energy {}: {} run, {} failures, in {:.1} s wall on {threads} threads (slowest case {} took {:.2} s)",
         first + cases,
+        spherize::random::campaign_energy().name(),
         s.run,
         s.failures.len(),
         t.elapsed().as_secs_f64(),

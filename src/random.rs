@@ -797,7 +797,10 @@ pub fn run_case(seed: u64, case: u64) -> Result<CaseResult, String> {
     } else {
         None
     };
-    let opts = crate::Options::default();
+    let opts = crate::Options {
+        energy: campaign_energy(),
+        ..crate::Options::default()
+    };
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         crate::spherize(
             &mesh.positions,
@@ -876,6 +879,27 @@ pub struct Summary {
     pub slowest: (f64, u64),
     /// A case still running after the time limit (its thread is abandoned).
     pub hung: Option<u64>,
+}
+
+/// The energy the cases map with: the one named by the environment
+/// variable `SPHERIZE_CAMPAIGN_ENERGY` (`balanced`, `conformal` or
+/// `authalic`), the default energy otherwise.
+///
+/// # Panics
+/// On any other value, naming it.
+pub fn campaign_energy() -> crate::Energy {
+    use crate::Energy;
+    match std::env::var("SPHERIZE_CAMPAIGN_ENERGY") {
+        Err(_) => crate::Options::default().energy,
+        Ok(name) => [Energy::Balanced, Energy::Conformal, Energy::Authalic]
+            .into_iter()
+            .find(|e| e.name() == name)
+            .unwrap_or_else(|| {
+                panic!(
+                    "SPHERIZE_CAMPAIGN_ENERGY is {name:?}: it must be balanced, conformal or authalic"
+                )
+            }),
+    }
 }
 
 /// Runs cases `cases` of seed `seed` on `threads` threads; a case that runs
