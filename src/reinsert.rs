@@ -1062,7 +1062,8 @@ pub fn coarse_work(w: f64) -> usize {
 /// large 10^4 cylinder 0.803 (0.030), 10^3 0.822 (0.090), bent 0.696
 /// (0.116), spiral 0.753 (1.8e-11); small 10^2 0.985 (0.989), 10^3 0.705
 /// (0.947), bent 0.991 (0.990), helix 0.894 (0.919), spiral 0.967 (0.957).
-/// With 24 iterations the large bent tube and spiral had 0.36 and 0.11.
+/// With 24 iterations (and the bound at `-1 + 1e-6`) the large bent tube
+/// and spiral had 0.36 and 0.11.
 ///
 /// The shared meshes' authalic maps (docs/results.md) are a little worse
 /// and still within 0.15: log-area std cactus 0.141 (0.147 before), dino
@@ -1075,10 +1076,11 @@ pub fn coarse_work(w: f64) -> usize {
 /// energy's first attempt has no Newton levels: its maps are unchanged.
 ///
 /// Not for the lower weights: with them on the balanced energy's first
-/// attempt the large tubes spread (0.70 to 0.78) but the small straight
-/// 10^2, bent, helix and spiral tubes were crushed (0.04 to 0.14, against
-/// 0.83 to 0.95), and the conformal tubes stayed crushed at several times
-/// the time of step 5.
+/// attempt (measured with the bound at `-1 + 1e-6`) the large tubes spread
+/// (0.70 to 0.78) but the small straight 10^2, bent, helix and spiral
+/// tubes were crushed (0.04 to 0.14, against 0.66 to 0.95 without them),
+/// and the conformal tubes stayed crushed, with step 5 taking 5 to 20
+/// times as long.
 pub fn newton_levels(w: f64) -> (usize, u32) {
     if w >= SPREAD_AREA_WEIGHT {
         (2000, 100)
