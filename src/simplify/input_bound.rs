@@ -59,7 +59,6 @@ impl Clusters {
         let mut crad = vec![0.0f64; nc];
         let mut csig = vec![0.0f64; nc];
         let mut crep = vec![NONE; nc];
-        let mut voff = vec![0.0f64; n];
         for c in 0..nc {
             let mem = &cmem[cmem_off[c] as usize..cmem_off[c + 1] as usize];
             let centre = if mem.len() == 1 {
@@ -71,7 +70,6 @@ impl Clusters {
             let mut best = f64::INFINITY;
             for &v in mem {
                 let o = (input[v as usize] - centre).length();
-                voff[v as usize] = o;
                 crad[c] = crad[c].max(o);
                 csig[c] = csig[c].max(o + rho_v[v as usize]);
                 if o < best {
@@ -82,7 +80,6 @@ impl Clusters {
         }
         Clusters {
             cl,
-            voff,
             cmem_off,
             cmem,
             ccenter,
@@ -283,9 +280,18 @@ impl Filing {
     /// Face, distance bound and L-goodness of input vertex `q` after the
     /// evaluated collapse.
     #[inline]
-    pub(super) fn after(&self, clusters: &Clusters, scratch: &Scratch, v: u32) -> (u32, f64, bool) {
+    pub(super) fn after(
+        &self,
+        input: &[DVec3],
+        clusters: &Clusters,
+        scratch: &Scratch,
+        v: u32,
+    ) -> (u32, f64, bool) {
         let q = clusters.cl[v as usize];
-        let off = clusters.voff[v as usize];
+        // The member's distance to its cluster's centre, as the clusters
+        // were built ([`Clusters::new`]): recomputed rather than stored (8
+        // bytes per input vertex, 6.4 MB at 799,506 vertices).
+        let off = (input[v as usize] - clusters.ccenter[q as usize]).length();
         if scratch.vstamp[q as usize] == scratch.stamp {
             let i = scratch.vslot[q as usize] as usize;
             (scratch.tface[i], scratch.tdist[i] + off, scratch.tgood[i])
@@ -358,7 +364,7 @@ impl Filing {
         for i in 0..scratch.taff.len() {
             let t = scratch.taff[i];
             let tri = inp.itris[t as usize];
-            let c3 = tri.map(|q| self.after(clusters, scratch, q));
+            let c3 = tri.map(|q| self.after(inp.input, clusters, scratch, q));
             if c3.iter().all(|x| x.2) {
                 scratch.ttface.push(NONE);
                 scratch.ttval.push(0.0);

@@ -69,7 +69,6 @@ pub(super) struct FacesAfter<'a> {
 /// representative member and `csig` = max over members of (distance to the centre + rho_v).
 pub(super) struct Clusters {
     pub(super) cl: Vec<u32>,
-    pub(super) voff: Vec<f64>,
     pub(super) cmem_off: Vec<u32>,
     pub(super) cmem: Vec<u32>,
     pub(super) ccenter: Vec<DVec3>,
@@ -80,7 +79,7 @@ pub(super) struct Clusters {
 
 /// The input-to-simplified bound's filing of clusters and input triangles under coarse
 /// faces ("lazy drift", see [`super::input_bound`]): the bound of the centre of cluster C
-/// is `ebase[C] + acc[assign[C]]`, that of a member p the same plus `voff[p]`.
+/// is `ebase[C] + acc[assign[C]]`, that of a member p the same plus |p - centre of C|.
 pub(super) struct Filing {
     pub(super) assign: Vec<u32>,
     pub(super) ebase: Vec<f64>,
