@@ -105,6 +105,9 @@ pub enum Energy {
 }
 
 impl Energy {
+    /// Every energy, in the order of their C values.
+    pub const ALL: [Energy; 3] = [Energy::Balanced, Energy::Conformal, Energy::Authalic];
+
     /// The weight of the area term of this energy, in [0, 1].
     pub fn area_weight(self) -> f64 {
         match self {

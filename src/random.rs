@@ -891,7 +891,7 @@ pub fn campaign_energy() -> crate::Energy {
     use crate::Energy;
     match std::env::var("SPHERIZE_CAMPAIGN_ENERGY") {
         Err(_) => crate::Options::default().energy,
-        Ok(name) => [Energy::Balanced, Energy::Conformal, Energy::Authalic]
+        Ok(name) => Energy::ALL
             .into_iter()
             .find(|e| e.name() == name)
             .unwrap_or_else(|| {

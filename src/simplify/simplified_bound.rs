@@ -29,16 +29,10 @@ impl Input<'_> {
     /// kept: 4 bytes per face-corner fewer while the collapses run.
     #[inline]
     fn neighbours(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
-        self.vt.of(v).iter().map(move |&f| {
-            let t = self.itris[f as usize];
-            if t[0] == v {
-                t[1]
-            } else if t[1] == v {
-                t[2]
-            } else {
-                t[0]
-            }
-        })
+        self.vt
+            .of(v)
+            .iter()
+            .map(move |&f| ProgressiveMesh::opposite_edge(self.itris[f as usize], v).0)
     }
 
     /// An upper bound of `dist(x, input)^2`, with the input vertex and the

@@ -40,7 +40,7 @@ const METHODS: [(Method, &str); 3] = [
     (Method::Radial, "radial"),
 ];
 
-const ENERGIES: [Energy; 3] = [Energy::Balanced, Energy::Conformal, Energy::Authalic];
+const ENERGIES: [Energy; 3] = Energy::ALL;
 /// The default energy and the authalic one ([`TURNED`]) also run on each
 /// real mesh turned by 1 to this many millionths of a radian
 /// ([`spherize_cli::turn::turned`]).
